@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs what debris-sph needs, idempotently: Debian packages (HDF5 for the output files, the
 # Mesa lavapipe Vulkan driver for the GPU tests), and a Python virtual environment in .venv with
-# h5py, numpy and pytest. Rust (cargo) must already be installed (https://rustup.rs).
+# h5py, numpy, pytest, matplotlib, maturin, tqdm, pandas and dask. Rust (cargo) must already be installed (https://rustup.rs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -24,8 +24,11 @@ if [ ! -x .venv/bin/python ]; then
   echo "setup: creating .venv"
   python3 -m venv .venv
 fi
-if ! .venv/bin/python -c "import h5py, numpy, pytest, matplotlib" 2>/dev/null; then
+if ! .venv/bin/python -c "import h5py, numpy, pytest, matplotlib, tqdm, pandas, dask.distributed, maturin" 2>/dev/null \
+   || [ ! -x .venv/bin/patchelf ]; then
   echo "setup: installing Python packages into .venv"
   .venv/bin/python -m pip install -q --upgrade pip
-  .venv/bin/python -m pip install -q h5py numpy pytest matplotlib
+  # maturin builds the wheel of the Python package (patchelf lets it bundle libhdf5 in it);
+  # tqdm, pandas and dask are the package's optional progress bar and ensembles.
+  .venv/bin/python -m pip install -q h5py numpy pytest matplotlib tqdm pandas "dask[distributed]" "maturin>=1.5,<2" patchelf
 fi

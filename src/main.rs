@@ -100,6 +100,7 @@ fn cmd_run(args: &CaseArgs, out: Option<PathBuf>, no_snapshots: bool) -> Result<
         }
         bar.set_position((p.time * 1e6).round() as u64);
         bar.set_message(format!("t = {:.4}/{:.4} s  {} steps  {:.0} steps/s  {} particles", p.time, p.t_end, p.steps, rate, p.particles));
+        run::Control::Continue
     };
     eprintln!("debris-sph: running {} ({} threads) → {}", case.origin, rayon::current_num_threads(), out_dir.display());
     let result = run::run(&case, &RunOptions { out_dir, snapshots: !no_snapshots }, &mut on_progress);
@@ -132,6 +133,19 @@ fn print_summary(s: &RunSummary) {
         s.removed[2]
     );
     println!("dt clamped      {} steps at dt_min", s.dt_clamped);
+    for b in &s.bodies {
+        println!(
+            "body {:<10} impact force m·max|a_x| = {:.2} N at t = {:.4} s (m = {} kg); final centre [{:.4}, {:.4}, {:.4}] m",
+            b.name, b.impact_force_x, b.impact_time, b.mass, b.final_position[0], b.final_position[1], b.final_position[2]
+        );
+        println!("                from the velocity samples (m·max|Δv_x/Δt|): {:.2} N at t = {:.4} s", b.impact_force_x_sampled, b.impact_time_sampled);
+        for (other, f, t) in &b.contact_peaks {
+            println!("                peak contact force from {other}: {f:.2} N at t = {t:.4} s");
+        }
+    }
+    if !s.bodies.is_empty() {
+        println!("coupling        {:.2} s wall time in the rigid bodies ({:.1} % of the run)", s.coupling_wall_s, 100.0 * s.coupling_wall_s / s.timing.wall_s.max(1e-12));
+    }
     println!("output          {} (ParaView: {})", s.output.display(), s.xdmf.display());
 }
 
@@ -165,7 +179,11 @@ fn print_info(case: &Case, built: &mut BuiltCase) -> Result<()> {
     let sim = &mut built.simulation;
     let n = sim.particles().len();
     let fluid = sim.particles().count(sph_core::ParticleKind::Fluid);
-    println!("particles       {n} ({fluid} fluid, {} boundary)", n - fluid);
+    let floating = sim.particles().count(sph_core::ParticleKind::Floating);
+    println!("particles       {n} ({fluid} fluid, {} boundary, {floating} floating)", n - fluid - floating);
+    for b in &case.file.body {
+        println!("body            {}: {} particles, material {}; contacts resolved by rapier3d (Hertz law, docs/coupling.md)", b.name, built.objects.iter().find(|o| o.name == b.name).map_or(0, |o| o.particles), b.material);
+    }
     let d = &p.settings;
     println!(
         "domain          [{:.4}, {:.4}, {:.4}] .. [{:.4}, {:.4}, {:.4}] m, {} cells of {:.5} m",

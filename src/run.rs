@@ -21,6 +21,17 @@ pub enum RunError {
     Simulation(#[from] SimError),
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// The progress callback asked to stop (Ctrl-C in Python, for instance).
+    #[error("interrupted at t = {time:.6} s: {reason}")]
+    Interrupted { time: f64, reason: String },
+}
+
+/// What the progress callback tells the run loop.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Control {
+    Continue,
+    /// Stop now, flush what was computed, and fail with [`RunError::Interrupted`] and this reason.
+    Stop(String),
 }
 
 /// Where and what to write.
@@ -64,6 +75,29 @@ pub struct RunSummary {
     pub dt_clamped: u64,
     pub output: PathBuf,
     pub xdmf: PathBuf,
+    /// Per floating body (empty without bodies).
+    pub bodies: Vec<BodySummary>,
+    /// Wall time spent in the rigid-body coupling (rapier and the contact law), s.
+    pub coupling_wall_s: f64,
+}
+
+/// What a floating body went through.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodySummary {
+    pub name: String,
+    /// kg.
+    pub mass: f64,
+    /// The impact force as Stolle et al. (2018) define it, m·max|a_x| (N), and when (s).
+    pub impact_force_x: f64,
+    pub impact_time: f64,
+    /// The same from the velocity samples (m·max|Δv_x/Δt| at `coupling.sample_interval`, as an
+    /// accelerometer sampled at that rate would read it), N, and when (s).
+    pub impact_force_x_sampled: f64,
+    pub impact_time_sampled: f64,
+    /// The largest contact force from each partner that touched it: (name, N, s).
+    pub contact_peaks: Vec<(String, f64, f64)>,
+    /// Centre of mass at the end, m.
+    pub final_position: [f64; 3],
 }
 
 impl RunSummary {
@@ -133,7 +167,7 @@ pub fn cpu_time_s() -> f64 {
 }
 
 /// Run `case` to its t_end, writing into `opts.out_dir`, calling `progress` after every step.
-pub fn run(case: &Case, opts: &RunOptions, progress: &mut dyn FnMut(&Progress)) -> Result<RunSummary, RunFailure> {
+pub fn run(case: &Case, opts: &RunOptions, progress: &mut dyn FnMut(&Progress) -> Control) -> Result<RunSummary, RunFailure> {
     let built = case.build().map_err(|e| RunFailure { error: e.into(), summary: None })?;
     run_built(case, built, opts, progress)
 }
@@ -143,7 +177,7 @@ pub fn run_built(
     case: &Case,
     built: BuiltCase,
     opts: &RunOptions,
-    progress: &mut dyn FnMut(&Progress),
+    progress: &mut dyn FnMut(&Progress) -> Control,
 ) -> Result<RunSummary, RunFailure> {
     let writer = RunWriter::create(&opts.out_dir, case, &built).map_err(|e| RunFailure { error: e.into(), summary: None })?;
     let mut state = Loop {
@@ -181,7 +215,7 @@ struct Loop {
 }
 
 impl Loop {
-    fn run(&mut self, opts: &RunOptions, progress: &mut dyn FnMut(&Progress)) -> Result<(), RunError> {
+    fn run(&mut self, opts: &RunOptions, progress: &mut dyn FnMut(&Progress) -> Control) -> Result<(), RunError> {
         let (t_end, out_dt, gauge_dt) = (self.built.t_end, self.built.output_interval, self.built.gauge_interval);
         self.built.simulation.refresh()?;
         self.sample();
@@ -211,7 +245,7 @@ impl Loop {
                 last_out = t;
             }
             let s = &self.built.simulation;
-            progress(&Progress {
+            let control = progress(&Progress {
                 time: t,
                 t_end,
                 steps: s.stats().steps,
@@ -219,6 +253,10 @@ impl Loop {
                 dt: report.dt,
                 wall_s: self.start.elapsed().as_secs_f64(),
             });
+            if let Control::Stop(reason) = control {
+                self.built.simulation.refresh()?;
+                return Err(RunError::Interrupted { time: t, reason });
+            }
         }
         let t = self.built.simulation.time();
         if t > last_out {
@@ -260,6 +298,8 @@ impl Loop {
             dt_clamped: st.dt_clamped,
             output: self.writer.path().to_path_buf(),
             xdmf: self.writer.xdmf_path().to_path_buf(),
+            bodies: body_summaries(s),
+            coupling_wall_s: s.body_dynamics().and_then(|d| d.as_any().downcast_ref::<coupling::RigidBodies>()).map_or(0.0, |w| w.time_spent),
         }
     }
 
@@ -276,4 +316,36 @@ fn next_after(t: f64, interval: f64) -> f64 {
 /// The output folder a run of `case` uses by default: `out/<case name>`.
 pub fn default_out_dir(case: &Case) -> PathBuf {
     Path::new("out").join(&case.file.name)
+}
+
+/// The bodies' summaries from the coupling's records.
+pub fn body_summaries(sim: &Simulation) -> Vec<BodySummary> {
+    let Some(w) = sim.body_dynamics().and_then(|d| d.as_any().downcast_ref::<coupling::RigidBodies>()) else { return Vec::new() };
+    let r = w.records();
+    let names = r.object_names();
+    (0..r.body_count())
+        .map(|k| {
+            let p = r.peaks(k);
+            let (ax, t) = if p.ax_max.value.abs() >= p.ax_min.value.abs() { (p.ax_max.value, p.ax_max.time) } else { (p.ax_min.value, p.ax_min.time) };
+            let contact_peaks = p
+                .contact_max
+                .iter()
+                .enumerate()
+                .filter(|(_, (peak, _))| peak.value.is_finite() && peak.value > 0.0)
+                .map(|(o, (peak, _))| (names[o].clone(), peak.value, peak.time))
+                .collect();
+            let final_position = r.samples(k).last().map_or([f64::NAN; 3], |s| s.position);
+            let (a_s, t_s) = coupling::records::sampled_peak_ax(r.samples(k));
+            BodySummary {
+                name: r.body_name(k).to_string(),
+                mass: w.mass(k),
+                impact_force_x: w.mass(k) * ax.abs(),
+                impact_time: t,
+                impact_force_x_sampled: w.mass(k) * a_s,
+                impact_time_sampled: t_s,
+                contact_peaks,
+                final_position,
+            }
+        })
+        .collect()
 }

@@ -151,3 +151,74 @@ fn mangled_cases_never_panic() {
     }
     assert!(tried > 200);
 }
+
+const BODY: &str = r#"
+[[material]]
+name = "pvc"
+youngs_modulus = 3.0e9
+poisson_ratio = 0.3
+restitution = 0.6
+friction = 0.3
+
+[coupling]
+default_material = "pvc"
+
+[[body]]
+name = "box"
+shape = "box"
+size = [0.1, 0.1, 0.1]
+centre = [0.25, 0.0, 0.3]
+density = 500.0
+material = "pvc"
+"#;
+
+#[test]
+fn a_case_with_a_body_builds_and_bad_bodies_are_refused_with_their_key() {
+    let good = format!("{GOOD}{BODY}");
+    let case = Case::from_text(&good, "case.toml").unwrap();
+    let built = case.build().unwrap();
+    assert!(built.simulation.body_dynamics().is_some());
+    assert_eq!(built.objects.last().unwrap().kind, "body");
+    // Without bodies there is no body dynamics at all.
+    assert!(Case::from_text(GOOD, "case.toml").unwrap().build().unwrap().simulation.body_dynamics().is_none());
+
+    let line_of = |text: &str, needle: &str| text.lines().position(|l| l.contains(needle)).unwrap() + 1;
+    let bad = good.replace("size = [0.1, 0.1, 0.1]", "size = [0.1, 0.1, 0.05]");
+    assert_has(&err(&bad), &["body[0].shape", "fewer than 3 particles", "dp = 0.02"]);
+    let bad = good.replace("\nmaterial = \"pvc\"\n", "\nmaterial = \"steel\"\n");
+    assert_has(&err(&bad), &["body[0].material", "'steel' is not the name of any [[material]]", &format!("line {}", line_of(&bad, "material = \"steel\""))]);
+    let bad = good.replace("density = 500.0", "density = 500.0\nmass = 2.0");
+    assert_has(&err(&bad), &["body[0].density", "not both"]);
+    let bad = good.replace("shape = \"box\"", "shape = \"sphere\"");
+    assert_has(&err(&bad), &["body[0].shape", "a 2D case supports box bodies only"]);
+    let bad = good.replace("restitution = 0.6", "restitution = 1.5");
+    assert_has(&err(&bad), &["material[0].restitution", "(0, 1]"]);
+    let bad = good.replace("default_material = \"pvc\"", "");
+    assert_has(&err(&bad), &["wall[0].name", "give this solid a `material`"]);
+    let bad = good.replace("centre = [0.25, 0.0, 0.3]", "centre = [0.25, 0.0, 0.3]\nradius = 0.1");
+    assert_has(&err(&bad), &["body[0].radius", "not used by shape = \"box\""]);
+    let bad = good.replace("density = 500.0", "density = 500.0\nspin = 1.0");
+    assert_has(&err(&bad), &["unknown field `spin`"]);
+}
+
+#[test]
+fn any_key_can_be_overridden_by_path_and_bad_overrides_name_the_key() {
+    let mut case = Case::from_text(&format!("{GOOD}{BODY}"), "case.toml").unwrap();
+    case.set_key("formulation.alpha", toml::Value::Integer(0), "Python").unwrap();
+    assert_eq!(case.file.formulation.alpha, 0.0);
+    case.set_key("body[0].centre[0]", toml::Value::Float(0.3), "Python").unwrap();
+    assert_eq!(case.file.body[0].centre, [0.3, 0.0, 0.3]);
+    case.set_key("constants.c0", toml::Value::Integer(30), "Python").unwrap();
+    assert_eq!(case.file.constants.c0, Some(30.0));
+    let e = case.set_key("formulation.alphaa", toml::Value::Float(0.1), "Python").unwrap_err().to_string();
+    assert_has(&e, &["Python", "formulation.alphaa", "unknown field `alphaa`"]);
+    let e = case.set_key("dp", toml::Value::Float(-1.0), "Python").unwrap_err().to_string();
+    assert_has(&e, &["Python", "`dp`", "positive"]);
+    // A refused override leaves the case as it was.
+    assert_eq!(case.file.dp, 0.02);
+    let e = case.set_key("body[3].mass", toml::Value::Float(1.0), "Python").unwrap_err().to_string();
+    assert_has(&e, &["body[3]", "1 items"]);
+    // The TOML text reads back to the same case.
+    let again = Case::from_text(&case.to_toml().unwrap(), "again").unwrap();
+    assert_eq!(again.file, case.file);
+}

@@ -57,7 +57,10 @@ fn run_writes_a_complete_readable_file() {
     let case = Case::from_text(TINY, "tiny.toml").unwrap();
     let dir = out_dir("complete");
     let mut calls = 0;
-    let summary = run::run(&case, &RunOptions { out_dir: dir.clone(), snapshots: true }, &mut |_| calls += 1).unwrap();
+    let summary = run::run(&case, &RunOptions { out_dir: dir.clone(), snapshots: true }, &mut |_| {
+        calls += 1;
+        run::Control::Continue
+    }).unwrap();
     assert_eq!(calls as u64, summary.steps);
     assert!(summary.sim_time >= 0.05);
     let f = hdf5::File::open(&summary.output).unwrap();
@@ -106,7 +109,7 @@ fn a_non_finite_value_stops_the_run_naming_the_particle_and_the_file_stays_reada
     let id = p.id[i];
     p.vel.x[i] = f32::NAN;
     let dir = out_dir("nan");
-    let failure = run::run_built(&case, built, &RunOptions { out_dir: dir.clone(), snapshots: true }, &mut |_| {}).unwrap_err();
+    let failure = run::run_built(&case, built, &RunOptions { out_dir: dir.clone(), snapshots: true }, &mut |_| run::Control::Continue).unwrap_err();
     let msg = failure.to_string();
     assert!(msg.contains("non-finite velocity"), "{msg}");
     assert!(msg.contains(&format!("in Fluid particle id {id} (object 'water')")), "{msg}");

@@ -35,7 +35,7 @@ pub struct GaugeDef {
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObjectSummary {
     pub name: String,
-    /// "fluid", "wall" or "obstacle".
+    /// "fluid", "wall", "obstacle" or "body" (for a body: the box of its particles' centres).
     pub kind: &'static str,
     pub particles: usize,
     /// The box after snapping to the voxel lattice, m (for walls: the inner surface).
@@ -66,15 +66,18 @@ impl Case {
         let eos = Tait::new(params.rho0, params.c0, params.gamma);
 
         let mut scene = SceneBuilder::new(lat);
+        let mut motions = Vec::with_capacity(f.wall.len() + f.obstacle.len());
         for b in &f.fluid {
             scene.fluid(&b.name, lat.voxel_box(b.min, b.max), b.velocity);
         }
         for (i, w) in f.wall.iter().enumerate() {
             let cond = self.condition(w.boundary, w.slip);
             scene.wall(&w.name, lat.voxel_box(w.min, w.max), &faces(&w.faces), w.layers as i64, cond);
-            if let Some(m) = &w.motion {
-                scene.with_motion(self.motion(m, &item_key("wall", i, "motion"))?);
+            let motion = w.motion.as_ref().map(|m| self.motion(m, &item_key("wall", i, "motion"))).transpose()?;
+            if let Some(m) = &motion {
+                scene.with_motion(m.clone());
             }
+            motions.push(motion);
         }
         for (i, o) in f.obstacle.iter().enumerate() {
             let cond = self.condition(o.boundary, o.slip);
@@ -83,13 +86,22 @@ impl Case {
                 Fill::Faces => Some(o.layers as i64),
             };
             scene.obstacle(&o.name, lat.voxel_box(o.min, o.max), &faces(&o.faces), layers, cond);
-            if let Some(m) = &o.motion {
-                scene.with_motion(self.motion(m, &item_key("obstacle", i, "motion"))?);
+            let motion = o.motion.as_ref().map(|m| self.motion(m, &item_key("obstacle", i, "motion"))).transpose()?;
+            if let Some(m) = &motion {
+                scene.with_motion(m.clone());
             }
+            motions.push(motion);
         }
-        let n_objects = f.fluid.len() + f.wall.len() + f.obstacle.len();
+        let n_objects = f.fluid.len() + f.wall.len() + f.obstacle.len() + f.body.len();
         if n_objects > u16::MAX as usize {
             return Err(self.error_at(&key(&["fluid"]), format!("{n_objects} objects: at most {} are supported", u16::MAX)));
+        }
+        let bodies = self.build_bodies(f.fluid.len() + f.wall.len() + f.obstacle.len())?;
+        let mut body_specs = Vec::with_capacity(bodies.len());
+        for (i, b) in bodies.into_iter().enumerate() {
+            let cond = self.condition(f.body[i].boundary, f.body[i].slip);
+            scene.floating(&b.name, b.particles, b.inside, cond);
+            body_specs.push(b.spec);
         }
         // Walls start in equilibrium with the water within the kernel support of them.
         let hydro = Hydrostatic { eos, g: params.gravity[2].abs(), reach: 2.0 * params.h };
@@ -105,6 +117,19 @@ impl Case {
         for ((kind, name, min, max), count) in boxes.zip(&counts) {
             let (min, max) = lat.extent(&lat.voxel_box(min, max));
             summaries.push(ObjectSummary { name: name.clone(), kind, particles: *count, min, max });
+        }
+        let first_body = f.fluid.len() + f.wall.len() + f.obstacle.len();
+        for (k, b) in f.body.iter().enumerate() {
+            let obj = first_body + k;
+            let (mut min, mut max) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+            for i in (0..particles.len()).filter(|&i| particles.object[i] as usize == obj) {
+                let x = particles.pos.get(i);
+                for a in 0..3 {
+                    min[a] = min[a].min(x[a]);
+                    max[a] = max[a].max(x[a]);
+                }
+            }
+            summaries.push(ObjectSummary { name: b.name.clone(), kind: "body", particles: counts[obj], min, max });
         }
 
         let (_, dmax) = self.domain();
@@ -137,7 +162,13 @@ impl Case {
             gauges.push(GaugeDef { name: fg.name.clone(), kind: GaugeKind::Force { object: index_of(&fg.object), region } });
         }
 
-        let simulation = Simulation::new(params, particles, objects, rest).map_err(|e| self.error_at(&key(&["fluid"]), e.to_string()))?;
+        let object_names: Vec<String> = objects.iter().map(|o| o.name.clone()).collect();
+        let mut simulation = Simulation::new(params, particles, objects, rest).map_err(|e| self.error_at(&key(&["fluid"]), e.to_string()))?;
+        // No rapier code at all without bodies.
+        if !body_specs.is_empty() {
+            let world = coupling::RigidBodies::new(self.world_spec(body_specs, motions, object_names)).map_err(|e| self.error_at(&key(&["body"]), e))?;
+            simulation.set_body_dynamics(Box::new(world)).map_err(|e| self.error_at(&key(&["body"]), e.to_string()))?;
+        }
         Ok(BuiltCase {
             simulation,
             gauges,

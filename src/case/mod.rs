@@ -7,6 +7,10 @@ pub mod locate;
 mod motion_table;
 pub mod schema;
 mod validate;
+mod validate_bodies;
+mod bodies;
+mod override_key;
+pub use override_key::parse_path;
 
 pub use build::{BuiltCase, GaugeDef, GaugeKind, ObjectSummary};
 pub use schema::CaseFile;

@@ -34,6 +34,14 @@ pub struct CaseFile {
     pub obstacle: Vec<Obstacle>,
     #[serde(default)]
     pub gauges: Gauges,
+    /// Floating rigid bodies (coupled with rapier3d).
+    #[serde(default)]
+    pub body: Vec<Body>,
+    /// Contact materials, referred to by name from bodies, walls and obstacles.
+    #[serde(default)]
+    pub material: Vec<MaterialSpec>,
+    #[serde(default)]
+    pub coupling: CouplingSpec,
 }
 
 fn default_dimensions() -> u8 {
@@ -291,6 +299,10 @@ pub struct Wall {
     pub slip: Option<SlipName>,
     #[serde(default)]
     pub motion: Option<MotionSpec>,
+    /// Contact material (name of a `[[material]]`) for floating bodies that touch it; default
+    /// `coupling.default_material`.
+    #[serde(default)]
+    pub material: Option<String>,
 }
 
 fn default_wall_faces() -> Vec<FaceName> {
@@ -335,6 +347,9 @@ pub struct Obstacle {
     pub slip: Option<SlipName>,
     #[serde(default)]
     pub motion: Option<MotionSpec>,
+    /// Contact material (name of a `[[material]]`); default `coupling.default_material`.
+    #[serde(default)]
+    pub material: Option<String>,
 }
 
 fn default_fill() -> Fill {
@@ -401,4 +416,131 @@ pub struct ForceGaugeSpec {
     pub min: Option<[f64; 3]>,
     #[serde(default)]
     pub max: Option<[f64; 3]>,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum ShapeName {
+    /// A box: `size` (full lengths along the body axes).
+    Box,
+    /// A cylinder along the body z axis: `radius`, `length`.
+    Cylinder,
+    /// `radius`.
+    Sphere,
+    /// A closed triangle mesh from `file` (OBJ or STL, metres after `scale`).
+    Mesh,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum BodyFill {
+    /// Every lattice point inside the shape.
+    Solid,
+    /// `layers` layers inside the surface.
+    Layers,
+}
+
+fn default_body_fill() -> BodyFill {
+    BodyFill::Solid
+}
+
+fn default_body_layers() -> u32 {
+    3
+}
+
+/// A floating rigid body: shape, placement, mass, material.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Body {
+    pub name: String,
+    pub shape: ShapeName,
+    /// Box: full lengths along the body x, y, z axes, m.
+    #[serde(default)]
+    pub size: Option<[f64; 3]>,
+    /// Cylinder, sphere: m.
+    #[serde(default)]
+    pub radius: Option<f64>,
+    /// Cylinder: length along the body z axis, m.
+    #[serde(default)]
+    pub length: Option<f64>,
+    /// Mesh: OBJ or STL file, relative to the case file.
+    #[serde(default)]
+    pub file: Option<String>,
+    /// Mesh: factor from the file's units to metres.
+    #[serde(default)]
+    pub scale: Option<f64>,
+    /// Where the shape's centre (a mesh: its origin) is at t = 0, m.
+    pub centre: [f64; 3],
+    /// Orientation at t = 0: roll, pitch, yaw in degrees, R = Rz(yaw)·Ry(pitch)·Rx(roll).
+    #[serde(default)]
+    pub rotation_deg: [f64; 3],
+    /// kg. Give `mass` or `density`.
+    #[serde(default)]
+    pub mass: Option<f64>,
+    /// Mean density, kg/m³ (mass = density × the shape's volume).
+    #[serde(default)]
+    pub density: Option<f64>,
+    /// Centre of mass in the body frame (from the shape's centre), m; default the centroid.
+    #[serde(default)]
+    pub centre_of_mass: Option<[f64; 3]>,
+    /// Principal moments of inertia about the centre of mass along the body axes, kg·m²;
+    /// default those of the uniform shape.
+    #[serde(default)]
+    pub inertia: Option<[f64; 3]>,
+    /// Initial velocity of the centre of mass, m/s.
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// Initial angular velocity, rad/s.
+    #[serde(default)]
+    pub angular_velocity: [f64; 3],
+    #[serde(default = "default_body_fill")]
+    pub fill: BodyFill,
+    /// With `fill = "layers"`.
+    #[serde(default = "default_body_layers")]
+    pub layers: u32,
+    /// Name of a `[[material]]`.
+    pub material: String,
+    /// Effective radius of curvature of its contacts for the Hertz law, m; default 0.1 m
+    /// (Project Chrono's default effective curvature radius).
+    #[serde(default)]
+    pub contact_radius: Option<f64>,
+    /// Default: `formulation.boundary`.
+    #[serde(default)]
+    pub boundary: Option<BoundaryName>,
+    /// Default: `formulation.slip`.
+    #[serde(default)]
+    pub slip: Option<SlipName>,
+}
+
+/// A contact material (Project Chrono SMC parameters).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    pub name: String,
+    /// Young's modulus E, Pa.
+    pub youngs_modulus: f64,
+    /// Poisson ratio ν, in [0, 0.5).
+    pub poisson_ratio: f64,
+    /// Coefficient of restitution, in (0, 1].
+    pub restitution: f64,
+    /// Coefficient of friction μ, ≥ 0.
+    pub friction: f64,
+}
+
+/// Settings of the rigid-body coupling.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct CouplingSpec {
+    /// Time between body samples in the output, s.
+    pub sample_interval: f64,
+    /// The most contact substeps one SPH stage may take before the run stops.
+    pub max_substeps: u32,
+    /// Material of the walls and obstacles that do not name one.
+    pub default_material: Option<String>,
+}
+
+impl Default for CouplingSpec {
+    fn default() -> Self {
+        CouplingSpec { sample_interval: 0.001, max_substeps: 100_000, default_material: None }
+    }
 }

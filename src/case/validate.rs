@@ -179,6 +179,7 @@ impl Case {
             }
         }
         self.check_overlaps(&lat)?;
+        self.validate_bodies(&mut names, mdbc_layers, dmin, dmax)?;
         self.validate_gauges(dmin, dmax, &names)
     }
 

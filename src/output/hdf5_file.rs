@@ -3,6 +3,7 @@
 //! (chunked, compressed). Written so that it stays readable if the run stops: every snapshot is
 //! followed by a flush of everything buffered and an `H5Fflush`.
 
+use super::bodies::BodySets;
 use super::xdmf::{self, SnapshotEntry};
 use crate::case::{BuiltCase, Case, GaugeKind};
 use hdf5::types::VarLenUnicode;
@@ -73,6 +74,7 @@ pub struct RunWriter {
     gauge_rows: usize,
     series: Vec<GaugeSeries>,
     removed: RemovedSets,
+    bodies: BodySets,
     compress: bool,
 }
 
@@ -85,12 +87,14 @@ impl RunWriter {
         let e = |source| OutputError::Hdf5 { path: path.clone(), source };
         let file = File::create(&path).map_err(e)?;
         let w = Self::layout(&file, case, built).map_err(e)?;
+        let bodies = BodySets::create(&file, &built.simulation).map_err(e)?;
         let writer = RunWriter {
             path: path.clone(),
             xdmf_path,
             gauge_time: w.0,
             series: w.1,
             removed: w.2,
+            bodies,
             file,
             snapshots: Vec::new(),
             gauge_time_buf: Vec::new(),
@@ -294,7 +298,7 @@ impl RunWriter {
             set_str(&d, "unit", unit)?;
         }
         let d = g.dataset("kind")?;
-        set_str(&d, "codes", "0=fluid, 1=boundary")?;
+        set_str(&d, "codes", "0=fluid, 1=boundary, 2=floating body")?;
         self.snapshots.push(SnapshotEntry { group: name, time: sim.time(), count: n });
         Ok(())
     }
@@ -333,6 +337,7 @@ impl RunWriter {
             append_typed(&r.reason, from, to, 1, &log.iter().map(|x| x.reason as u8).collect::<Vec<_>>())?;
             self.removed.written = to;
         }
+        self.bodies.flush(sim)?;
         let run = self.file.group("run")?;
         let st = sim.stats();
         set_u64(&run, "steps", st.steps)?;
@@ -360,14 +365,14 @@ fn vlu(s: &str) -> VarLenUnicode {
     VarLenUnicode::from_str(s).unwrap_or_else(|_| VarLenUnicode::from_str(&s.replace('\0', " ")).expect("no NUL left"))
 }
 
-fn set_str(loc: &Location, name: &str, v: &str) -> hdf5::Result<()> {
+pub(super) fn set_str(loc: &Location, name: &str, v: &str) -> hdf5::Result<()> {
     if loc.attr(name).is_ok() {
         loc.delete_attr(name)?;
     }
     loc.new_attr::<VarLenUnicode>().create(name)?.write_scalar(&vlu(v))
 }
 
-fn set_f64(loc: &Location, name: &str, v: f64) -> hdf5::Result<()> {
+pub(super) fn set_f64(loc: &Location, name: &str, v: f64) -> hdf5::Result<()> {
     match loc.attr(name) {
         Ok(a) => a.write_scalar(&v),
         Err(_) => loc.new_attr::<f64>().create(name)?.write_scalar(&v),
@@ -385,11 +390,11 @@ fn set_vec(loc: &Location, name: &str, v: &[f64]) -> hdf5::Result<()> {
     loc.new_attr_builder().with_data(v).create(name).map(|_| ())
 }
 
-fn resizable(g: &Group, name: &str, width: usize) -> hdf5::Result<Dataset> {
+pub(super) fn resizable(g: &Group, name: &str, width: usize) -> hdf5::Result<Dataset> {
     resizable_typed::<f64>(g, name, width)
 }
 
-fn resizable_typed<T: hdf5::H5Type>(g: &Group, name: &str, width: usize) -> hdf5::Result<Dataset> {
+pub(super) fn resizable_typed<T: hdf5::H5Type>(g: &Group, name: &str, width: usize) -> hdf5::Result<Dataset> {
     if width == 1 {
         g.new_dataset::<T>().chunk(4096).shape(0..).create(name)
     } else {
@@ -397,11 +402,11 @@ fn resizable_typed<T: hdf5::H5Type>(g: &Group, name: &str, width: usize) -> hdf5
     }
 }
 
-fn append(ds: &Dataset, from: usize, to: usize, width: usize, data: &[f64]) -> hdf5::Result<()> {
+pub(super) fn append(ds: &Dataset, from: usize, to: usize, width: usize, data: &[f64]) -> hdf5::Result<()> {
     append_typed(ds, from, to, width, data)
 }
 
-fn append_typed<T: hdf5::H5Type>(ds: &Dataset, from: usize, to: usize, width: usize, data: &[T]) -> hdf5::Result<()> {
+pub(super) fn append_typed<T: hdf5::H5Type>(ds: &Dataset, from: usize, to: usize, width: usize, data: &[T]) -> hdf5::Result<()> {
     if width == 1 {
         ds.resize(to)?;
         ds.write_slice(ArrayView1::from(data), from..to)

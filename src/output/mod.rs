@@ -1,5 +1,6 @@
 //! Run outputs: one HDF5 file per run (`docs/output-format.md`) and its XDMF sidecar for
 //! ParaView.
+mod bodies;
 mod hdf5_file;
 mod xdmf;
 

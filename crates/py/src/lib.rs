@@ -1,4 +1,283 @@
-//! `debris_sph` for Python (pyo3 + maturin) will live here: cases, runs and results as numpy
-//! arrays. Nothing is implemented yet: this crate is a placeholder in the workspace layout. It
-//! exports no API and claims no capability; today the CLI and its HDF5 files are the interface
-//! (h5py reads them).
+//! `debris_sph._native`: the Rust side of the Python package `debris_sph` (pyo3, abi3 ≥ 3.9).
+//! Cases are loaded, overridden and validated by the same code as the CLI's; a run releases the
+//! GIL and takes it back only to report progress and to check for Ctrl-C; errors arrive as
+//! `CaseError` / `SimulationError` with the CLI's message. The Python layer
+//! (`python/debris_sph`) adds the `Result` reader (h5py), progress bars and ensembles.
+
+use debris_sph::case::{BuiltCase, Case, CaseError as RustCaseError};
+use debris_sph::run::{self as runner, Control, Progress, RunError, RunOptions, RunSummary};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyException, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::time::Instant;
+
+create_exception!(_native, CaseError, PyValueError, "A case file or an override that makes no sense: the message names the key and its line.");
+create_exception!(_native, SimulationError, PyException, "A run that stopped: the message names the cause; results up to then are in the output file.");
+
+fn case_err(e: RustCaseError) -> PyErr {
+    CaseError::new_err(e.to_string())
+}
+
+/// A Python value → a TOML value.
+fn to_toml(v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+    if v.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(v.extract()?));
+    }
+    if v.is_instance_of::<PyInt>() {
+        return Ok(toml::Value::Integer(v.extract()?));
+    }
+    if v.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(v.extract()?));
+    }
+    if v.is_instance_of::<PyString>() {
+        return Ok(toml::Value::String(v.extract()?));
+    }
+    if let Ok(d) = v.cast::<PyDict>() {
+        let mut t = toml::value::Table::new();
+        for (k, x) in d.iter() {
+            t.insert(k.extract::<String>()?, to_toml(&x)?);
+        }
+        return Ok(toml::Value::Table(t));
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        return Ok(toml::Value::Array(v.try_iter()?.map(|x| to_toml(&x?)).collect::<PyResult<_>>()?));
+    }
+    // numpy scalars and arrays, and anything else with float() or tolist().
+    if let Ok(l) = v.call_method0("tolist") {
+        return to_toml(&l);
+    }
+    if let Ok(f) = v.call_method0("__float__") {
+        return Ok(toml::Value::Float(f.extract()?));
+    }
+    Err(PyValueError::new_err(format!("cannot use a {} as a case value", v.get_type().name()?)))
+}
+
+/// A case: loaded from a file or text, overridden key by key, validated at every change.
+#[pyclass(name = "NativeCase", module = "debris_sph._native", from_py_object)]
+#[derive(Clone)]
+pub struct NativeCase {
+    inner: Case,
+}
+
+#[pymethods]
+impl NativeCase {
+    /// Load and validate a case file.
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        Ok(NativeCase { inner: Case::from_path(&path).map_err(case_err)? })
+    }
+
+    /// Parse TOML text; `origin` names it in messages, relative paths are read from `base_dir`.
+    #[staticmethod]
+    #[pyo3(signature = (text, origin = "<text>", base_dir = None))]
+    fn from_toml(text: &str, origin: &str, base_dir: Option<PathBuf>) -> PyResult<Self> {
+        Ok(NativeCase { inner: Case::from_text_in(text, origin, base_dir).map_err(case_err)? })
+    }
+
+    /// Set one key (dotted path, list items by index) to a Python value, in place.
+    fn set(&mut self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = to_toml(value)?;
+        self.inner.set_key(key, v, "Python").map_err(case_err)
+    }
+
+    fn to_toml(&self) -> PyResult<String> {
+        self.inner.to_toml().map_err(case_err)
+    }
+
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.file.name.clone()
+    }
+
+    /// Simulated time, s.
+    #[getter]
+    fn t_end(&self) -> f64 {
+        self.inner.file.time.t_end
+    }
+
+    #[getter]
+    fn origin(&self) -> String {
+        self.inner.origin.clone()
+    }
+
+    #[getter]
+    fn base_dir(&self) -> Option<PathBuf> {
+        self.inner.base_dir().map(|p| p.to_path_buf())
+    }
+
+    /// The keys overridden so far and what set them.
+    fn overrides(&self) -> Vec<(String, String)> {
+        self.inner.overrides().to_vec()
+    }
+
+    /// Build the case (generate the particles) and describe it.
+    fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let built = py.detach(|| self.inner.build()).map_err(case_err)?;
+        info_dict(py, &built)
+    }
+}
+
+fn info_dict<'py>(py: Python<'py>, built: &BuiltCase) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let sim = &built.simulation;
+    let p = sim.params();
+    d.set_item("dimensions", p.dim.count())?;
+    d.set_item("dp", p.dp)?;
+    d.set_item("h", p.h)?;
+    d.set_item("c0", p.c0)?;
+    d.set_item("particle_mass", p.mass)?;
+    let parts = sim.particles();
+    let fluid = parts.count(sph_core::ParticleKind::Fluid);
+    let floating = parts.count(sph_core::ParticleKind::Floating);
+    d.set_item("particles", parts.len())?;
+    d.set_item("fluid_particles", fluid)?;
+    d.set_item("boundary_particles", parts.len() - fluid - floating)?;
+    d.set_item("floating_particles", floating)?;
+    d.set_item("t_end", built.t_end)?;
+    d.set_item("output_interval", built.output_interval)?;
+    d.set_item("domain_min", p.settings.domain_min.to_vec())?;
+    d.set_item("domain_max", p.settings.domain_max.to_vec())?;
+    let objects = PyList::empty(py);
+    for o in &built.objects {
+        let od = PyDict::new(py);
+        od.set_item("name", &o.name)?;
+        od.set_item("kind", o.kind)?;
+        od.set_item("particles", o.particles)?;
+        od.set_item("min", o.min.to_vec())?;
+        od.set_item("max", o.max.to_vec())?;
+        objects.append(od)?;
+    }
+    d.set_item("objects", objects)?;
+    d.set_item("gauges", built.gauges.iter().map(|g| g.name.clone()).collect::<Vec<_>>())?;
+    Ok(d)
+}
+
+fn summary_dict<'py>(py: Python<'py>, s: &RunSummary) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("case", &s.case_name)?;
+    d.set_item("particles_initial", s.particles_initial)?;
+    d.set_item("particles_final", s.particles_final)?;
+    d.set_item("fluid_initial", s.fluid_initial)?;
+    d.set_item("steps", s.steps)?;
+    d.set_item("sim_time", s.sim_time)?;
+    d.set_item("wall_time_s", s.timing.wall_s)?;
+    d.set_item("cpu_time_s", s.timing.cpu_s)?;
+    d.set_item("threads", s.timing.threads)?;
+    d.set_item("particle_steps", s.particle_steps)?;
+    d.set_item("particle_steps_per_s", s.particle_steps_per_s())?;
+    d.set_item("removed", s.removed_total())?;
+    d.set_item("dt_clamped", s.dt_clamped)?;
+    d.set_item("output", &s.output)?;
+    d.set_item("xdmf", &s.xdmf)?;
+    d.set_item("coupling_wall_time_s", s.coupling_wall_s)?;
+    let bodies = PyList::empty(py);
+    for b in &s.bodies {
+        let bd = PyDict::new(py);
+        bd.set_item("name", &b.name)?;
+        bd.set_item("mass", b.mass)?;
+        bd.set_item("impact_force_x", b.impact_force_x)?;
+        bd.set_item("impact_time", b.impact_time)?;
+        bd.set_item("impact_force_x_sampled", b.impact_force_x_sampled)?;
+        bd.set_item("impact_time_sampled", b.impact_time_sampled)?;
+        bd.set_item("contact_peaks", b.contact_peaks.clone())?;
+        bd.set_item("final_position", b.final_position.to_vec())?;
+        bodies.append(bd)?;
+    }
+    d.set_item("bodies", bodies)?;
+    Ok(d)
+}
+
+fn progress_dict<'py>(py: Python<'py>, p: &Progress) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("time", p.time)?;
+    d.set_item("t_end", p.t_end)?;
+    d.set_item("steps", p.steps)?;
+    d.set_item("particles", p.particles)?;
+    d.set_item("dt", p.dt)?;
+    d.set_item("wall_s", p.wall_s)?;
+    Ok(d)
+}
+
+/// Run `case` to its t_end on the CPU. The GIL is released while it runs; every `every`
+/// seconds (wall) it is taken back to check for Ctrl-C and to call `callback(progress: dict)`.
+/// A KeyboardInterrupt, or an exception raised by the callback, stops the run cleanly (the
+/// file stays readable, its status says why) and is raised again. Returns the run summary.
+#[pyfunction(name = "run")]
+#[pyo3(signature = (case, out, threads = None, snapshots = true, callback = None, every = 0.2))]
+fn run_case<'py>(
+    py: Python<'py>,
+    case: &NativeCase,
+    out: PathBuf,
+    threads: Option<usize>,
+    snapshots: bool,
+    callback: Option<Py<PyAny>>,
+    every: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let pending: Mutex<Option<PyErr>> = Mutex::new(None);
+    let inner = case.inner.clone();
+    let opts = RunOptions { out_dir: out, snapshots };
+    let result = py.detach(|| {
+        let mut last = Instant::now();
+        let mut on_progress = |p: &Progress| {
+            let finished = p.time >= p.t_end * (1.0 - 1e-12);
+            if last.elapsed().as_secs_f64() < every && !finished {
+                return Control::Continue;
+            }
+            last = Instant::now();
+            Python::attach(|py| {
+                let outcome = py.check_signals().and_then(|_| match &callback {
+                    Some(cb) => progress_dict(py, p).and_then(|d| cb.call1(py, (d,))).map(|_| ()),
+                    None => Ok(()),
+                });
+                match outcome {
+                    Ok(()) => Control::Continue,
+                    Err(e) => {
+                        let reason = if e.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py) { "KeyboardInterrupt".to_string() } else { format!("the progress callback raised {e}") };
+                        *pending.lock().unwrap() = Some(e);
+                        Control::Stop(reason)
+                    }
+                }
+            })
+        };
+        let mut go = || runner::run(&inner, &opts, &mut on_progress);
+        match threads {
+            Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
+                Ok(pool) => Ok(pool.install(go)),
+                Err(e) => Err(format!("cannot start {n} threads: {e}")),
+            },
+            None => Ok(go()),
+        }
+    });
+    let result = result.map_err(SimulationError::new_err)?;
+    match result {
+        Ok(summary) => summary_dict(py, &summary),
+        Err(failure) => {
+            if let Some(e) = pending.lock().unwrap().take() {
+                return Err(e);
+            }
+            match &failure.error {
+                RunError::Case(e) => Err(CaseError::new_err(e.to_string())),
+                _ => Err(SimulationError::new_err(failure.to_string())),
+            }
+        }
+    }
+}
+
+/// The version of the Rust library.
+#[pyfunction]
+fn version() -> &'static str {
+    env!("CARGO_PKG_VERSION")
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<NativeCase>()?;
+    m.add_function(wrap_pyfunction!(run_case, m)?)?;
+    m.add_function(wrap_pyfunction!(version, m)?)?;
+    m.add("CaseError", m.py().get_type::<CaseError>())?;
+    m.add("SimulationError", m.py().get_type::<SimulationError>())?;
+    Ok(())
+}

@@ -70,6 +70,9 @@ pub enum SimError {
     )]
     BoundaryLeftDomain { id: u32, object: String, pos: [f64; 3], time: f64 },
 
+    #[error("floating bodies: {0}")]
+    Bodies(String),
+
     #[error("invalid setup: {0}")]
     Setup(String),
 }

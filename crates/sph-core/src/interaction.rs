@@ -149,6 +149,8 @@ pub fn wall_code(kind: ParticleKind, condition: BoundaryCondition, mdbc_on: u8) 
         (ParticleKind::Boundary, BoundaryCondition::Dbc) => code::DBC,
         (ParticleKind::Boundary, BoundaryCondition::Mdbc(_)) if mdbc_on != 0 => code::MDBC,
         (ParticleKind::Boundary, BoundaryCondition::Mdbc(_)) => code::OFF,
+        (ParticleKind::Floating, BoundaryCondition::Dbc) => code::FLOAT_DBC,
+        (ParticleKind::Floating, BoundaryCondition::Mdbc(_)) => code::FLOAT_MDBC,
     }
 }
 
@@ -242,8 +244,10 @@ fn chunk_generic<const DDT: u8, const AVX512: bool>(c: &PairConstants, inp: &Int
             fluid_particle::<DDT, AVX512>(c, inp, a, &mut nb)
         } else if wc == code::DBC {
             boundary_particle::<AVX512>(c, inp, a, &mut nb)
+        } else if wc == code::FLOAT_DBC || wc == code::FLOAT_MDBC {
+            floating_particle::<AVX512>(c, inp, a, &mut nb)
         } else {
-            // mDBC particles take their density from the mDBC pass, not by continuity.
+            // mDBC wall particles take their density from the mDBC pass, not by continuity.
             Sums::default()
         };
         o.ax[k] = s.ace[0];
@@ -321,9 +325,10 @@ impl<const DDT: u8> PairPass for FluidPass<'_, '_, DDT> {
                         *inp.vel.z.as_ptr().offset(b),
                     )
                 };
-                // What b is: fluid, an mDBC wall, a DBC wall, or an mDBC wall switched off.
-                let is_b = if wc > 0.5 { 1.0 } else { 0.0 };
-                let on = if wc > 2.5 { 0.0 } else { 1.0 };
+                // What b is (`boundary::code`): fluid, an mDBC or DBC wall (α·boundary factor), an
+                // mDBC wall switched off (ignored), or a floating body (α as fluid, no diffusion).
+                let is_b = if wc > 0.5 && wc < 2.5 { 1.0 } else { 0.0 };
+                let on = if wc > 2.5 && wc < 3.5 { 0.0 } else { 1.0 };
                 let is_dbc = if wc > 1.5 && wc < 2.5 { 1.0 } else { 0.0 };
                 let r2 = rx * rx + ry * ry + rz * rz;
                 let f = on * c.kernel.grad_factor(r2.sqrt());
@@ -340,8 +345,9 @@ impl<const DDT: u8> PairPass for FluidPass<'_, '_, DDT> {
                 s.az[j] += w * rz;
                 s.visc[j] = s.visc[j].max(on * viscosity::dt_term(dv_r, inv_r2e));
                 s.bound[j] = s.bound[j].max(is_dbc);
-                // Diffusion with fluid and mDBC neighbours (f is 0 for a switched-off one).
-                let diffusing = 1.0 - is_dbc;
+                // Diffusion with fluid and mDBC wall neighbours: DualSPHysics skips floating
+                // ones, and turns it off next to DBC (f is 0 for a switched-off one).
+                let diffusing = if wc < 1.5 { 1.0 } else { 0.0 };
                 if DDT == 1 {
                     s.ddt[j] += diffusing * molteni_pair(rho_a, inv_rb, m, f * r2 * inv_r2e);
                 } else if DDT == 2 {
@@ -414,6 +420,84 @@ impl PairPass for BoundaryPass<'_, '_> {
                 s.visc[j] = s.visc[j].max(viscosity::dt_term(dv_r, 1.0 / (r2 + c.eta2)));
             }
         }
+    }
+}
+
+/// A floating-body particle's pass: the pressure and viscous forces of its fluid neighbours
+/// (the exact reaction of what they feel from it), and continuity for DBC bodies. Contacts with
+/// walls and other bodies are the body dynamics' business, not SPH's (DualSPHysics with an
+/// external solver does the same).
+struct FloatingPass<'a, 'b> {
+    c: &'a PairConstants,
+    inp: &'a InteractionInput<'b>,
+    va: [f32; 3],
+    rho_a: f32,
+    pr_a: f32,
+    inv_ra: f32,
+    s: Lanes,
+}
+
+impl PairPass for FloatingPass<'_, '_> {
+    const FLUID_ONLY: bool = true;
+
+    #[inline(always)]
+    fn pairs(&mut self, nb: &Neighbours) {
+        let (c, inp, fl) = (self.c, self.inp, self.inp.fields);
+        let (va, rho_a, pr_a, inv_ra, m) = (self.va, self.rho_a, self.pr_a, self.inv_ra, c.mass);
+        let s = &mut self.s;
+        for grp in 0..nb.groups() {
+            for j in 0..L {
+                let k = grp * L + j;
+                // SAFETY: as in `FluidPass::pairs`.
+                let (b, rx, ry, rz) = unsafe {
+                    (*nb.idx.get_unchecked(k) as i32 as isize, *nb.rx.get_unchecked(k), *nb.ry.get_unchecked(k), *nb.rz.get_unchecked(k))
+                };
+                let (inv_rb, pr_b, rho_b, vbx, vby, vbz) = unsafe {
+                    (
+                        *fl.inv_rho.as_ptr().offset(b),
+                        *fl.p_over_rho.as_ptr().offset(b),
+                        *inp.rho.as_ptr().offset(b),
+                        *inp.vel.x.as_ptr().offset(b),
+                        *inp.vel.y.as_ptr().offset(b),
+                        *inp.vel.z.as_ptr().offset(b),
+                    )
+                };
+                let r2 = rx * rx + ry * ry + rz * rz;
+                let f = c.kernel.grad_factor(r2.sqrt());
+                let dv_r = (va[0] - vbx) * rx + (va[1] - vby) * ry + (va[2] - vbz) * rz;
+                let inv_r2e = 1.0 / (r2 + c.eta2);
+                s.cont[j] += continuity::pair(m * inv_rb, f, dv_r);
+                let pf = momentum::pressure_factor(m, pr_a, pr_b, inv_ra, inv_rb);
+                let vf = viscosity::monaghan_factor(c.alpha_c0_h, m, dv_r, inv_r2e, rho_a, rho_b);
+                let w = -(pf + vf) * f;
+                s.ax[j] += w * rx;
+                s.ay[j] += w * ry;
+                s.az[j] += w * rz;
+                s.visc[j] = s.visc[j].max(viscosity::dt_term(dv_r, inv_r2e));
+            }
+        }
+    }
+}
+
+/// A floating-body particle against its fluid neighbours.
+#[inline(always)]
+fn floating_particle<const AVX512: bool>(c: &PairConstants, inp: &InteractionInput, a: usize, nb: &mut Neighbours) -> Sums {
+    let fl = inp.fields;
+    let mut pass = FloatingPass {
+        c,
+        inp,
+        va: inp.vel.get(a),
+        rho_a: inp.rho[a],
+        pr_a: fl.p_over_rho[a],
+        inv_ra: fl.inv_rho[a],
+        s: Lanes::zero(),
+    };
+    nb.gather::<_, AVX512>(inp.grid, inp.grid.posc.get(a), inp.grid.cell[a], c.kernel.support2, Pad { index: a as u32, r: 0.0 }, &mut pass);
+    let s = &pass.s;
+    Sums {
+        ace: [lane_sum(&s.ax), lane_sum(&s.ay), lane_sum(&s.az)],
+        arc: pass.rho_a * lane_sum(&s.cont),
+        visc_dt: lane_max(&s.visc),
     }
 }
 

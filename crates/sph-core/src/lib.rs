@@ -8,6 +8,7 @@
 //! (`particles.rs`). `geometry/` turns boxes into particles; `measure/` reads gauges and forces;
 //! `watchdog.rs` checks every update.
 
+pub mod bodies;
 pub mod boundary;
 pub mod eos;
 pub mod error;

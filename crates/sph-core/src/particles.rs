@@ -17,8 +17,18 @@ use rayon::prelude::*;
 pub enum ParticleKind {
     #[default]
     Fluid = 0,
-    /// A wall or obstacle particle (DBC: fixed position, density by continuity).
+    /// A wall or obstacle particle (fixed, or moved by a prescribed motion).
     Boundary = 1,
+    /// A particle of a floating rigid body (moved by the body dynamics, `bodies.rs`).
+    Floating = 2,
+}
+
+impl ParticleKind {
+    /// A wall, obstacle or body particle: not integrated by the SPH integrator.
+    #[inline(always)]
+    pub fn is_solid(self) -> bool {
+        self != ParticleKind::Fluid
+    }
 }
 
 /// Persistent state of all particles, in the current (cell-sorted) order.

@@ -3,6 +3,7 @@
 //! rebuild the grid (+ mDBC) → interaction → dt → predictor → place moving walls →
 //! rebuild (+ mDBC) → interaction → corrector → place moving walls.
 
+use crate::bodies::{self, BodyDynamics, BodyLoad, Stage};
 use crate::boundary::mdbc::{self, MdbcConstants, MdbcInput, MdbcResult};
 use crate::boundary::motion::{Motion, Pose};
 use crate::boundary::{BoundaryCondition, RestFrame};
@@ -65,6 +66,16 @@ impl ObjectInfo {
     pub fn wall(name: &str, boundary: BoundaryCondition) -> Self {
         ObjectInfo { name: name.into(), kind: ParticleKind::Boundary, boundary, motion: None }
     }
+
+    /// A floating rigid body (moved by the [`BodyDynamics`]).
+    pub fn floating(name: &str, boundary: BoundaryCondition) -> Self {
+        ObjectInfo { name: name.into(), kind: ParticleKind::Floating, boundary, motion: None }
+    }
+
+    /// Moved by something: a prescribed motion, or the body dynamics.
+    pub fn moves(&self) -> bool {
+        self.motion.is_some() || self.kind == ParticleKind::Floating
+    }
 }
 
 pub struct Simulation {
@@ -81,6 +92,8 @@ pub struct Simulation {
     mdbc: MdbcResult,
     any_mdbc: bool,
     any_motion: bool,
+    bodies: Option<Box<dyn BodyDynamics>>,
+    body_loads: Vec<BodyLoad>,
     particles: Particles,
     grid: CellGrid,
     rates: Rates,
@@ -105,7 +118,7 @@ impl Simulation {
         if particles.count(ParticleKind::Fluid) == 0 {
             return Err(SimError::Setup("the case has no fluid particles".into()));
         }
-        if let Some(i) = (0..particles.len()).find(|&i| (particles.kind[i] == ParticleKind::Boundary) != ((particles.id[i] as usize) < rest.len())) {
+        if let Some(i) = (0..particles.len()).find(|&i| particles.kind[i].is_solid() != ((particles.id[i] as usize) < rest.len())) {
             return Err(SimError::Setup(format!(
                 "particle {} ({:?}): boundary particles must have the ids 0..{} (their rest-frame rows), fluid particles the ids after",
                 particles.id[i], particles.kind[i], rest.len()
@@ -134,8 +147,14 @@ impl Simulation {
             ..Default::default()
         };
         let conditions: Vec<BoundaryCondition> = objects.iter().map(|o| o.boundary).collect();
-        let any_mdbc = objects.iter().any(|o| o.kind == ParticleKind::Boundary && matches!(o.boundary, BoundaryCondition::Mdbc(_)));
-        let any_motion = objects.iter().any(|o| o.motion.is_some());
+        if let Some(i) = (0..particles.len()).find(|&i| particles.kind[i] != objects[particles.object[i] as usize].kind) {
+            return Err(SimError::Setup(format!(
+                "particle {} is {:?} but its object '{}' is {:?}",
+                particles.id[i], particles.kind[i], objects[particles.object[i] as usize].name, objects[particles.object[i] as usize].kind
+            )));
+        }
+        let any_mdbc = objects.iter().any(|o| o.kind.is_solid() && matches!(o.boundary, BoundaryCondition::Mdbc(_)));
+        let any_motion = objects.iter().any(|o| o.moves());
         let mut sim = Simulation {
             mdbc_consts: MdbcConstants::new(&params),
             mdbc: MdbcResult::default(),
@@ -144,6 +163,8 @@ impl Simulation {
             rest,
             any_mdbc,
             any_motion,
+            bodies: None,
+            body_loads: Vec::new(),
             pair: PairConstants::new(&params),
             eos: Tait::new(params.rho0, params.c0, params.gamma),
             limits: Limits::new(&params),
@@ -239,8 +260,44 @@ impl Simulation {
         &self.removed_log
     }
 
+    /// Hand the floating bodies to `dynamics`, which integrates them and resolves their
+    /// contacts. Required before the first step when there are floating bodies.
+    pub fn set_body_dynamics(&mut self, dynamics: Box<dyn BodyDynamics>) -> Result<(), SimError> {
+        let listed = dynamics.bodies().to_vec();
+        let floating: Vec<u16> = (0..self.objects.len() as u16).filter(|&k| self.objects[k as usize].kind == ParticleKind::Floating).collect();
+        let mut sorted = listed.clone();
+        sorted.sort_unstable();
+        if sorted != floating {
+            return Err(SimError::Setup(format!("the body dynamics drives objects {listed:?}, the floating objects are {floating:?}")));
+        }
+        let centres = dynamics.initial_centres();
+        for (k, &obj) in listed.iter().enumerate() {
+            self.poses[obj as usize] = Pose { centre: centres[k], ..Pose::IDENTITY };
+        }
+        self.bodies = Some(dynamics);
+        Ok(())
+    }
+
+    /// The fluid loads handed to the body dynamics at the last stage (order of
+    /// `BodyDynamics::bodies`).
+    pub fn body_loads(&self) -> &[BodyLoad] {
+        &self.body_loads
+    }
+
+    /// The body dynamics, to read its records (downcast by the caller that set it).
+    pub fn body_dynamics(&self) -> Option<&dyn BodyDynamics> {
+        self.bodies.as_deref()
+    }
+
+    pub fn body_dynamics_mut(&mut self) -> Option<&mut (dyn BodyDynamics + 'static)> {
+        self.bodies.as_deref_mut()
+    }
+
     /// Advance one time step.
     pub fn step(&mut self) -> Result<DtReport, SimError> {
+        if self.bodies.is_none() && self.objects.iter().any(|o| o.kind == ParticleKind::Floating) {
+            return Err(SimError::Setup("the case has floating bodies but no body dynamics was set".into()));
+        }
         let report = match self.params.settings.integrator {
             Integrator::Symplectic => self.step_symplectic()?,
             Integrator::Verlet { euler_every } => self.step_verlet(euler_every)?,
@@ -271,6 +328,7 @@ impl Simulation {
         );
         self.stale = true;
         self.raise_errors()?;
+        self.advance_bodies(Stage::Predictor, report.dt)?;
         self.place_moving(self.time + 0.5 * report.dt)?;
         self.rebuild(true)?;
         self.interact();
@@ -286,8 +344,26 @@ impl Simulation {
         );
         self.stale = true;
         self.raise_errors()?;
+        self.advance_bodies(Stage::Corrector, report.dt)?;
         self.place_moving(self.time + report.dt)?;
         Ok(report)
+    }
+
+    /// Hand the fluid loads of the last interaction to the body dynamics and take the bodies'
+    /// new poses (over dt/2 for the predictor, dt otherwise).
+    fn advance_bodies(&mut self, stage: Stage, dt: f64) -> Result<(), SimError> {
+        let Some(dynamics) = self.bodies.as_mut() else { return Ok(()) };
+        let objects = dynamics.bodies().to_vec();
+        let centres: Vec<[f64; 3]> = objects
+            .iter()
+            .map(|&o| {
+                let p = &self.poses[o as usize];
+                [p.centre[0] + p.offset[0], p.centre[1] + p.offset[1], p.centre[2] + p.offset[2]]
+            })
+            .collect();
+        bodies::loads(&self.particles, &self.rates, self.params.mass, &objects, &centres, &mut self.body_loads);
+        let span = if stage == Stage::Predictor { 0.5 * dt } else { dt };
+        dynamics.advance(stage, self.time, span, &self.body_loads, &mut self.poses).map_err(SimError::Bodies)
     }
 
     fn step_verlet(&mut self, euler_every: u32) -> Result<DtReport, SimError> {
@@ -307,6 +383,7 @@ impl Simulation {
         );
         self.stale = true;
         self.raise_errors()?;
+        self.advance_bodies(Stage::Full, report.dt)?;
         self.place_moving(self.time + report.dt)?;
         Ok(report)
     }
@@ -404,7 +481,7 @@ impl Simulation {
         let (vx, vy, vz) = p.vel.split_mut();
         p.rho.par_iter_mut().zip(vx.par_iter_mut()).zip(vy.par_iter_mut()).zip(vz.par_iter_mut()).enumerate().with_min_len(4096).for_each(
             |(i, (((rho, x), y), z))| {
-                if kind[i] == ParticleKind::Boundary && matches!(conditions[object[i] as usize], BoundaryCondition::Mdbc(_)) {
+                if kind[i].is_solid() && matches!(conditions[object[i] as usize], BoundaryCondition::Mdbc(_)) {
                     *rho = out.rho[i];
                     *x = out.vel.x[i];
                     *y = out.vel.y[i];
@@ -414,8 +491,9 @@ impl Simulation {
         );
     }
 
-    /// Place the particles of moving objects at their pose at time `t` (s): position by the
-    /// exact rigid transform of the rest position, velocity of the rigid motion.
+    /// Place the particles of moving objects at their pose at time `t` (s) — prescribed
+    /// motions are evaluated at `t`, floating bodies keep the pose the body dynamics gave them —
+    /// position by the exact rigid transform of the rest position, velocity of the rigid motion.
     fn place_moving(&mut self, t: f64) -> Result<(), SimError> {
         if !self.any_motion {
             return Ok(());
@@ -438,7 +516,7 @@ impl Simulation {
             .with_min_len(4096)
             .for_each(|(i, (((x, y), z), ((u, v), w)))| {
                 let obj = object[i] as usize;
-                if kind[i] != ParticleKind::Boundary || objects[obj].motion.is_none() {
+                if !kind[i].is_solid() || !objects[obj].moves() {
                     return;
                 }
                 let pose = &poses[obj];
@@ -450,7 +528,7 @@ impl Simulation {
         let s = &self.params.settings;
         let two_d = self.params.dim == crate::Dim::Two;
         let out = |x: [f64; 3]| (0..3).any(|a| !(two_d && a == 1) && (x[a] < s.domain_min[a] || x[a] > s.domain_max[a]));
-        if let Some(i) = (0..p.len()).find(|&i| p.kind[i] == ParticleKind::Boundary && self.objects[p.object[i] as usize].motion.is_some() && out(p.pos.get(i))) {
+        if let Some(i) = (0..p.len()).find(|&i| p.kind[i].is_solid() && self.objects[p.object[i] as usize].moves() && out(p.pos.get(i))) {
             return Err(SimError::BoundaryLeftDomain {
                 id: p.id[i],
                 object: self.objects[p.object[i] as usize].name.clone(),

@@ -109,7 +109,7 @@ impl Limits {
     pub fn check_boundary(&self, rho: f32, wall_code: f32) -> u8 {
         if !rho.is_finite() {
             NON_FINITE
-        } else if wall_code == crate::boundary::code::DBC && rho > self.rho_max {
+        } else if (wall_code == crate::boundary::code::DBC || wall_code == crate::boundary::code::FLOAT_DBC) && rho > self.rho_max {
             BOUNDARY_DENSITY
         } else {
             0

@@ -38,7 +38,7 @@ use crate::kernel::Wendland;
 use crate::neighbours::CellGrid;
 use crate::pair_buffer::{Neighbours, Pad, PairPass, L};
 use crate::params::{Dim, Params};
-use crate::particles::{ParticleKind, Particles};
+use crate::particles::Particles;
 use crate::simd::SimdLevel;
 use crate::soa::Soa3;
 use rayon::prelude::*;
@@ -134,7 +134,7 @@ pub fn compute(level: SimdLevel, c: &MdbcConstants, inp: &MdbcInput, out: &mut M
             for k in 0..rho.len() {
                 let b = chunk * CHUNK + k;
                 let p = inp.particles;
-                if p.kind[b] != ParticleKind::Boundary {
+                if !p.kind[b].is_solid() {
                     continue;
                 }
                 let BoundaryCondition::Mdbc(slip) = inp.conditions[p.object[b] as usize] else {

@@ -34,6 +34,10 @@ pub mod code {
     pub const DBC: f32 = 2.0;
     /// An mDBC v2 particle whose ghost sees no fluid: switched off, invisible to the fluid.
     pub const OFF: f32 = 3.0;
+    /// A floating-body particle with DBC density.
+    pub const FLOAT_DBC: f32 = 4.0;
+    /// A floating-body particle with mDBC density.
+    pub const FLOAT_MDBC: f32 = 5.0;
 }
 
 /// Boundary particles in their object's rest frame, indexed by particle id (boundary particles

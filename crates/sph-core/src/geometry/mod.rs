@@ -5,4 +5,4 @@ pub mod lattice;
 pub mod scene;
 pub use boxes::{container_vectors, obstacle_vectors, Face, Region, VoxelBox, WallVectors};
 pub use lattice::Lattice;
-pub use scene::{Hydrostatic, Scene, SceneBuilder};
+pub use scene::{FloatingParticle, Hydrostatic, Scene, SceneBuilder};

@@ -10,6 +10,7 @@ use crate::boundary::{BoundaryCondition, RestFrame};
 use crate::eos::Tait;
 use crate::particles::{ParticleKind, Particles};
 use crate::simulation::ObjectInfo;
+use std::sync::Arc;
 
 /// What a solid's wall vectors are measured against.
 #[derive(Clone, Debug, PartialEq)]
@@ -27,6 +28,30 @@ struct Solid {
     facing: Facing,
 }
 
+/// A floating body: its particles already placed (world frame, with their rest-frame wall
+/// vectors) and the test of whether a point lies inside it (fluid there is not generated).
+#[derive(Clone)]
+struct Floating {
+    info: ObjectInfo,
+    particles: Vec<FloatingParticle>,
+    inside: Arc<dyn Fn([f64; 3]) -> bool + Send + Sync>,
+}
+
+impl std::fmt::Debug for Floating {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Floating").field("info", &self.info).field("particles", &self.particles.len()).finish()
+    }
+}
+
+/// One particle of a floating body at t = 0: position (m), ghost-node vector (m) and unit
+/// normal into the fluid, world frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FloatingParticle {
+    pub pos: [f64; 3],
+    pub ghost: [f64; 3],
+    pub normal: [f64; 3],
+}
+
 #[derive(Clone, Debug)]
 struct Fluid {
     name: String,
@@ -40,6 +65,7 @@ pub struct SceneBuilder {
     lattice: Lattice,
     solids: Vec<Solid>,
     fluids: Vec<Fluid>,
+    floating: Vec<Floating>,
 }
 
 /// The generated scene.
@@ -47,7 +73,7 @@ pub struct SceneBuilder {
 pub struct Scene {
     pub particles: Particles,
     pub rest: RestFrame,
-    /// Fluid blocks first, then the solids, in the order they were added.
+    /// Fluid blocks first, then the solids, then the floating bodies, in the order they were added.
     pub objects: Vec<ObjectInfo>,
     /// Particles generated per object (same order).
     pub counts: Vec<usize>,
@@ -67,7 +93,7 @@ pub struct Hydrostatic {
 
 impl SceneBuilder {
     pub fn new(lattice: Lattice) -> Self {
-        SceneBuilder { lattice, solids: Vec::new(), fluids: Vec::new() }
+        SceneBuilder { lattice, solids: Vec::new(), fluids: Vec::new(), floating: Vec::new() }
     }
 
     pub fn lattice(&self) -> &Lattice {
@@ -108,6 +134,19 @@ impl SceneBuilder {
         self
     }
 
+    /// A floating body made of `particles` (placed by the caller from the body's shape); fluid
+    /// particles whose centre satisfies `inside` are not generated.
+    pub fn floating(
+        &mut self,
+        name: &str,
+        particles: Vec<FloatingParticle>,
+        inside: Arc<dyn Fn([f64; 3]) -> bool + Send + Sync>,
+        boundary: BoundaryCondition,
+    ) -> &mut Self {
+        self.floating.push(Floating { info: ObjectInfo::floating(name, boundary), particles, inside });
+        self
+    }
+
     /// Generate the particles: boundary first, then fluid; densities ρ0, or hydrostatic.
     pub fn build(&self, rho0: f64, hydrostatic: Option<Hydrostatic>) -> Scene {
         let lat = &self.lattice;
@@ -116,7 +155,8 @@ impl SceneBuilder {
         let mut particles = Particles::default();
         let mut rest = RestFrame::default();
         let n_f = self.fluids.len();
-        let mut counts = vec![0; n_f + self.solids.len()];
+        let n_s = self.solids.len();
+        let mut counts = vec![0; n_f + n_s + self.floating.len()];
         let density = |v: [i64; 3], z: f64, reach: i64| -> f32 {
             let Some(h) = hydrostatic else { return rho0 as f32 };
             let near = |e: &VoxelBox, a: usize| v[a] >= e.lo[a] - reach && v[a] < e.hi[a] + reach;
@@ -144,18 +184,31 @@ impl SceneBuilder {
                 counts[n_f + j] += 1;
             }
         }
+        for (j, b) in self.floating.iter().enumerate() {
+            let obj = (n_f + n_s + j) as u16;
+            for q in &b.particles {
+                let v = q.pos.map(|c| (c / dp).floor() as i64);
+                particles.push(ParticleKind::Floating, obj, q.pos, [0.0; 3], density(v, q.pos[2], reach));
+                rest.push(q.pos, q.ghost, q.normal);
+                counts[n_f + n_s + j] += 1;
+            }
+        }
         for (i, f) in self.fluids.iter().enumerate() {
             for v in f.b.voxels() {
                 if fluids[..i].iter().any(|e| e.contains(v)) {
                     continue;
                 }
                 let x = lat.centre(v);
+                if self.floating.iter().any(|b| (b.inside)(x)) {
+                    continue;
+                }
                 particles.push(ParticleKind::Fluid, i as u16, x, f.velocity, density(v, x[2], 0));
                 counts[i] += 1;
             }
         }
         let mut objects: Vec<ObjectInfo> = self.fluids.iter().map(|f| ObjectInfo::fluid(&f.name)).collect();
         objects.extend(self.solids.iter().map(|s| s.info.clone()));
+        objects.extend(self.floating.iter().map(|b| b.info.clone()));
         Scene { particles, rest, objects, counts }
     }
 }

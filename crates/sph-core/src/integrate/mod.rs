@@ -20,13 +20,14 @@ pub(crate) fn is_fluid(k: ParticleKind) -> bool {
     k == ParticleKind::Fluid
 }
 
-/// The density after an update: fluid takes `new`; a DBC wall `new` clamped to ρ0
-/// (`boundary/dbc.rs`); an mDBC wall keeps what the mDBC pass gave it.
+/// The density after an update: fluid takes `new`; a DBC wall or body `new` clamped to ρ0
+/// (`boundary/dbc.rs`); an mDBC wall or body keeps what the mDBC pass gave it.
 #[inline(always)]
 pub(crate) fn update_density(kind: ParticleKind, wall_code: f32, old: f32, new: f32, rho0: f32) -> f32 {
+    use crate::boundary::code;
     if is_fluid(kind) {
         new
-    } else if wall_code == crate::boundary::code::DBC {
+    } else if wall_code == code::DBC || wall_code == code::FLOAT_DBC {
         crate::boundary::dbc::clamp_density(new, rho0)
     } else {
         old

@@ -117,7 +117,7 @@ pub(crate) fn check(lim: &Limits, p: &Particles, pos_ref: &Soa3<f64>, codes: &[f
                 let d2 = (x[0] - x0[0]).powi(2) + (x[1] - x0[1]).powi(2) + (x[2] - x0[2]).powi(2);
                 lim.check_fluid(x, p.vel.get(i), p.rho[i], d2)
             }
-            ParticleKind::Boundary => lim.check_boundary(p.rho[i], codes[i]),
+            ParticleKind::Boundary | ParticleKind::Floating => lim.check_boundary(p.rho[i], codes[i]),
         };
     });
 }

@@ -6,7 +6,7 @@
 use crate::boundary::RestFrame;
 use crate::interaction::PairConstants;
 use crate::neighbours::CellGrid;
-use crate::particles::{ParticleKind, Particles};
+use crate::particles::Particles;
 use crate::eos::Tait;
 use crate::terms::{momentum, viscosity};
 
@@ -32,7 +32,7 @@ pub struct Selection<'a> {
 
 impl Selection<'_> {
     fn contains(&self, p: &Particles, a: usize) -> bool {
-        if p.kind[a] != ParticleKind::Boundary || p.object[a] != self.object || self.mdbc_on.is_some_and(|on| on[a] == 0) {
+        if !p.kind[a].is_solid() || p.object[a] != self.object || self.mdbc_on.is_some_and(|on| on[a] == 0) {
             return false;
         }
         self.region.is_none_or(|(lo, hi)| {

@@ -1,0 +1,85 @@
+"""Cases: load, override any key, inspect, write back as TOML."""
+from __future__ import annotations
+
+import os
+from typing import Any, Dict, Mapping
+
+from ._native import NativeCase
+
+
+def _flatten(prefix: str, value: Any, out: Dict[str, Any]) -> None:
+    if isinstance(value, Mapping):
+        for k, v in value.items():
+            _flatten(f"{prefix}.{k}" if prefix else str(k), v, out)
+    else:
+        out[prefix] = value
+
+
+class Case:
+    """A validated case (the TOML case format, docs/case-format.md).
+
+    Cases are immutable: :meth:`with_` returns a new case with the overrides applied and
+    validated, so a bad value is refused at once with a :class:`CaseError` naming the key.
+    """
+
+    def __init__(self, native: NativeCase):
+        self._native = native
+
+    @staticmethod
+    def load(path: "str | os.PathLike[str]") -> "Case":
+        """Load and validate a case file (relative paths in it are read from its folder)."""
+        return Case(NativeCase.load(os.fspath(path)))
+
+    @staticmethod
+    def from_toml(text: str, origin: str = "<text>", base_dir: "str | os.PathLike[str] | None" = None) -> "Case":
+        """A case from TOML text; `origin` names it in messages."""
+        return Case(NativeCase.from_toml(text, origin, None if base_dir is None else os.fspath(base_dir)))
+
+    def with_(self, overrides: "Mapping[str, Any] | None" = None, **keys: Any) -> "Case":
+        """A copy with keys overridden.
+
+        Keys are dotted paths with list items by index — ``"formulation.alpha"``,
+        ``"body[0].centre[1]"`` — given as a mapping, as keyword arguments (``dp=0.01``; a
+        double underscore for a dot: ``formulation__alpha=0.02``), or as nested dicts
+        (``formulation={"alpha": 0.02}``).
+        """
+        flat: Dict[str, Any] = {}
+        for k, v in dict(overrides or {}).items():
+            _flatten(k, v, flat)
+        for k, v in keys.items():
+            _flatten(k.replace("__", "."), v, flat)
+        native = NativeCase.from_toml(self._native.to_toml(), self._native.origin, self._native.base_dir)
+        for k, v in flat.items():
+            native.set(k, v)
+        # Keep the record of what was overridden, earlier overrides included.
+        case = Case(native)
+        case._overrides = self.overrides() + [(k, "Python") for k in flat]
+        return case
+
+    def overrides(self) -> list:
+        """The keys overridden from Python so far."""
+        return list(getattr(self, "_overrides", []))
+
+    @property
+    def name(self) -> str:
+        return self._native.name
+
+    @property
+    def t_end(self) -> float:
+        """Simulated time, s."""
+        return self._native.t_end
+
+    @property
+    def origin(self) -> str:
+        return self._native.origin
+
+    def info(self) -> Dict[str, Any]:
+        """Generate the particles and describe the case: particles per kind, h, c0, domain, objects."""
+        return self._native.info()
+
+    def to_toml(self) -> str:
+        """The case as TOML text, every default written out."""
+        return self._native.to_toml()
+
+    def __repr__(self) -> str:
+        return f"Case({self.name!r} from {self.origin})"

@@ -1,0 +1,69 @@
+"""Running a case."""
+from __future__ import annotations
+
+import os
+from typing import Any, Callable, Dict, Optional, Union
+
+from . import _native
+from ._case import Case
+from ._result import Result
+
+Progress = Dict[str, Any]
+
+
+def _tqdm_callback(t_end: float):
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return None, None
+    bar = tqdm(total=t_end, unit="s", unit_scale=True, desc="simulated", bar_format="{l_bar}{bar}| {n:.4f}/{total:.4f} s [{elapsed}<{remaining}]")
+
+    def update(p: Progress) -> None:
+        bar.n = min(p["time"], t_end)
+        bar.set_postfix(steps=p["steps"], particles=p["particles"], refresh=False)
+        bar.refresh()
+
+    return update, bar
+
+
+def run(
+    case: Union[Case, str, "os.PathLike[str]"],
+    backend: str = "cpu",
+    threads: Optional[int] = None,
+    out: "str | os.PathLike[str] | None" = None,
+    progress: Union[bool, Callable[[Progress], Any]] = True,
+    snapshots: bool = True,
+    every: float = 0.2,
+) -> Result:
+    """Run a case to its t_end and return its :class:`Result`.
+
+    case: a :class:`Case` or the path of a case file.
+    backend: ``"cpu"`` (the GPU backend is not available yet).
+    threads: worker threads (default: all cores).
+    out: output folder (default ``out/<case name>``).
+    progress: ``True`` for a tqdm bar when tqdm is installed, ``False`` for none, or a callable
+        called every `every` seconds (wall) with a dict: time, t_end, steps, particles, dt, wall_s.
+        An exception it raises stops the run cleanly and is raised again.
+    snapshots: write particle snapshots (gauges, bodies and statistics are always written).
+
+    The GIL is released while it runs. Ctrl-C stops it, flushes the file (readable, its
+    ``status`` says interrupted) and raises KeyboardInterrupt.
+    """
+    if not isinstance(case, Case):
+        case = Case.load(case)
+    if backend != "cpu":
+        raise ValueError(f"backend {backend!r}: only 'cpu' is available in this build")
+    out_dir = os.fspath(out) if out is not None else os.path.join("out", case.name)
+    bar = None
+    callback = None
+    if callable(progress):
+        callback = progress
+    elif progress:
+        callback, bar = _tqdm_callback(case.t_end)
+    try:
+        summary = _native.run(case._native, out_dir, threads=threads, snapshots=snapshots, callback=callback, every=every)
+    finally:
+        if bar is not None:
+            bar.close()
+    return Result(summary["output"], summary=summary)
+

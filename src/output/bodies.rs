@@ -1,0 +1,113 @@
+//! `/bodies` of the run file: per floating body, its samples at the coupling's rate (pose,
+//! velocities, acceleration, fluid load, contact force from each solid or body) and, at every
+//! flush, its peaks — the impact force as Stolle et al. (2018) define it, F_x = m·max|a_x|, and
+//! the largest contact force from each partner.
+
+use super::hdf5_file::{append, resizable, set_f64, set_str};
+use coupling::{RigidBodies, BodySample};
+use hdf5::{Dataset, File, Group};
+use sph_core::Simulation;
+
+/// (dataset, width, unit, the sample's values).
+type Column = (&'static str, usize, &'static str, fn(&BodySample) -> Vec<f64>);
+
+const COLUMNS: [Column; 9] = [
+    ("time", 1, "s", |s| vec![s.time]),
+    ("position", 3, "m (centre of mass)", |s| s.position.to_vec()),
+    ("quaternion", 4, "[w, x, y, z]", |s| s.quaternion.to_vec()),
+    ("velocity", 3, "m/s", |s| s.velocity.to_vec()),
+    ("angular_velocity", 3, "rad/s", |s| s.angular_velocity.to_vec()),
+    ("acceleration", 3, "m/s^2 (gravity included)", |s| s.acceleration.to_vec()),
+    ("fluid_force", 3, "N", |s| s.fluid_force.to_vec()),
+    ("fluid_torque", 3, "N m (about the centre of mass)", |s| s.fluid_torque.to_vec()),
+    ("contact_force_total", 3, "N", |s| (0..3).map(|d| s.contact.iter().map(|f| f[d]).sum()).collect()),
+];
+
+struct BodySet {
+    group: Group,
+    columns: Vec<Dataset>,
+    /// (partner object, dataset).
+    contact: Vec<(usize, Dataset)>,
+    written: usize,
+}
+
+pub(super) struct BodySets {
+    sets: Vec<BodySet>,
+}
+
+fn world(sim: &Simulation) -> Option<&RigidBodies> {
+    sim.body_dynamics().and_then(|d| d.as_any().downcast_ref::<RigidBodies>())
+}
+
+impl BodySets {
+    pub(super) fn create(file: &File, sim: &Simulation) -> hdf5::Result<BodySets> {
+        let Some(w) = world(sim) else { return Ok(BodySets { sets: Vec::new() }) };
+        let g = file.create_group("bodies")?;
+        let r = w.records();
+        set_f64(&g, "sample_interval", r.interval())?;
+        let mut sets = Vec::new();
+        for k in 0..r.body_count() {
+            let group = g.create_group(r.body_name(k))?;
+            set_f64(&group, "mass", w.mass(k))?;
+            let mut columns = Vec::new();
+            for (name, width, unit, _) in COLUMNS {
+                let ds = resizable(&group, name, width)?;
+                set_str(&ds, "unit", unit)?;
+                columns.push(ds);
+            }
+            let cg = group.create_group("contact_force")?;
+            set_str(&cg, "description", "contact force on this body from each solid or body, N")?;
+            let mut contact = Vec::new();
+            for (o, info) in sim.objects().iter().enumerate() {
+                if info.kind.is_solid() && info.name != r.body_name(k) {
+                    let ds = resizable(&cg, &info.name, 3)?;
+                    set_str(&ds, "unit", "N")?;
+                    contact.push((o, ds));
+                }
+            }
+            sets.push(BodySet { group, columns, contact, written: 0 });
+        }
+        Ok(BodySets { sets })
+    }
+
+    /// Append the samples taken since the last flush and rewrite the peaks.
+    pub(super) fn flush(&mut self, sim: &Simulation) -> hdf5::Result<()> {
+        let Some(w) = world(sim) else { return Ok(()) };
+        let r = w.records();
+        for (k, set) in self.sets.iter_mut().enumerate() {
+            let new = &r.samples(k)[set.written..];
+            if !new.is_empty() {
+                let (from, to) = (set.written, set.written + new.len());
+                for ((_, width, _, get), ds) in COLUMNS.iter().zip(&set.columns) {
+                    let data: Vec<f64> = new.iter().flat_map(get).collect();
+                    append(ds, from, to, *width, &data)?;
+                }
+                for (o, ds) in &set.contact {
+                    let data: Vec<f64> = new.iter().flat_map(|s| s.contact[*o]).collect();
+                    append(ds, from, to, 3, &data)?;
+                }
+                set.written = to;
+            }
+            let p = r.peaks(k);
+            let m = w.mass(k);
+            let (ax, t_ax) = if p.ax_max.value.abs() >= p.ax_min.value.abs() { (p.ax_max.value, p.ax_max.time) } else { (p.ax_min.value, p.ax_min.time) };
+            if ax.is_finite() {
+                set_f64(&set.group, "impact_force_x", m * ax.abs())?;
+                set_f64(&set.group, "impact_force_x_time", t_ax)?;
+            }
+            let (a_s, t_s) = coupling::records::sampled_peak_ax(r.samples(k));
+            if a_s.is_finite() {
+                set_f64(&set.group, "impact_force_x_sampled", m * a_s)?;
+                set_f64(&set.group, "impact_force_x_sampled_time", t_s)?;
+            }
+            for (o, ds) in &set.contact {
+                let (peak, _) = p.contact_max[*o];
+                if peak.value.is_finite() {
+                    set_f64(ds, "peak", peak.value)?;
+                    set_f64(ds, "peak_time", peak.time)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}

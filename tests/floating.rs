@@ -1,0 +1,155 @@
+//! Floating bodies coupled with SPH (2D, x–z section of a body of given width): a box of
+//! density 500 floats at half its height; the 1:40 container's section (W/H = 0.94, mean
+//! density 378 kg/m³) capsizes as a uniform box and floats upright with a lowered centre of
+//! gravity (PROVENANCE.md of the Stolle et al. 2018 data: W/H < √(6s(1 − s)) = 1.19).
+
+use debris_sph::case::Case;
+use debris_sph::run::sample_gauges;
+
+fn tank(name: &str, dp: f64, width: f64, depth: f64, body: &str) -> String {
+    format!(
+        r#"name = "{name}"
+dimensions = 2
+dp = {dp}
+
+[constants]
+coefsound = 10.0
+coefh = 1.2
+
+[formulation]
+boundary = "mdbc"
+density_diffusion = "fourtakas"
+alpha = 0.02
+
+[time]
+t_end = 1.0
+
+[[fluid]]
+name = "water"
+min = [0.0, 0.0, 0.0]
+max = [{width}, 0.0, {depth}]
+
+[[wall]]
+name = "tank"
+min = [0.0, 0.0, 0.0]
+max = [{width}, 0.0, {top}]
+faces = ["bottom", "left", "right"]
+layers = 3
+material = "steel"
+
+[[material]]
+name = "steel"
+youngs_modulus = 2.0e11
+poisson_ratio = 0.3
+restitution = 0.5
+friction = 0.3
+
+[[material]]
+name = "hdpe"
+youngs_modulus = 1.0e9
+poisson_ratio = 0.4
+restitution = 0.5
+friction = 0.3
+
+[[gauges.depth]]
+name = "level"
+x = {x_gauge}
+bottom = 0.0
+
+{body}
+"#,
+        top = depth * 2.0,
+        x_gauge = 4.0 * dp,
+    )
+}
+
+/// Run to `t_end`, returning (t, free surface z, body centre z, body pitch rad — the rotation
+/// about y since t = 0).
+fn run(text: &str, t_end: f64) -> Vec<(f64, f64, f64, f64)> {
+    let case = Case::from_text(text, "floating-test").unwrap();
+    let built = case.build().unwrap();
+    let gauges = built.gauges.clone();
+    let mut sim = built.simulation;
+    let body = sim.objects().iter().position(|o| o.name == "box").unwrap();
+    let mut out = Vec::new();
+    while sim.time() < t_end {
+        sim.step().unwrap();
+        if sim.stats().steps % 10 == 0 {
+            sim.refresh().unwrap();
+            let level = sample_gauges(&sim, &gauges)[0][0];
+            let pose = sim.poses()[body];
+            let z = pose.centre[2] + pose.offset[2];
+            // Rotation about y: R[0][2] = sin θ.
+            let pitch = pose.rotation[0][2].atan2(pose.rotation[0][0]);
+            out.push((sim.time(), level, z, pitch));
+        }
+    }
+    out
+}
+
+#[test]
+fn a_box_of_density_500_floats_at_half_its_height() {
+    let (dp, side, depth) = (0.01, 0.1, 0.2);
+    // Released at a draft of 0.02 m (equilibrium 0.05 m): it must find its draft.
+    let z0 = depth - 0.02 + 0.5 * side;
+    let body = format!(
+        r#"[[body]]
+name = "box"
+shape = "box"
+size = [{side}, {side}, {side}]
+centre = [0.25, 0.0, {z0}]
+density = 500.0
+material = "hdpe"
+"#
+    );
+    let trace = run(&tank("buoyancy", dp, 0.5, depth, &body), 2.0);
+    let late: Vec<_> = trace.iter().filter(|s| s.0 > 1.2).collect();
+    let draft = late.iter().map(|s| s.1 - (s.2 - 0.5 * side)).sum::<f64>() / late.len() as f64;
+    let err = (draft - 0.5 * side).abs() / (0.5 * side);
+    println!("mean draft over t > 1.2 s: {draft:.5} m (H/2 = {:.5} m), error {:.2} %", 0.5 * side, 100.0 * err);
+    assert!(err < 0.03, "draft {draft} m vs {} m", 0.5 * side);
+}
+
+/// The 1:40 container's section, tilted 5° and released at its floating draft; `com_z` is its
+/// centre of gravity above the shape's centre (body frame), m.
+fn container(com_z: f64) -> Vec<(f64, f64, f64, f64)> {
+    let tilt = 5.0;
+    let (w, l, h, s, depth) = (0.061, 0.1515, 0.0648, 378.0 / 1000.0, 0.15);
+    let z0 = depth - s * h + 0.5 * h;
+    let body = format!(
+        r#"[[body]]
+name = "box"
+shape = "box"
+size = [{w}, {l}, {h}]
+centre = [0.2, 0.0, {z0}]
+rotation_deg = [0.0, {tilt}, 0.0]
+density = 378.0
+centre_of_mass = [0.0, 0.0, {com_z}]
+material = "hdpe"
+"#
+    );
+    let mut trace = run(&tank(&format!("container-roll-{}", (com_z * 1e3).round() as i64), 0.005, 0.4, depth, &body), 1.5);
+    // The heel: the initial tilt plus the rotation since.
+    trace.iter_mut().for_each(|s| s.3 += f64::to_radians(tilt));
+    trace
+}
+
+#[test]
+fn the_container_section_capsizes_as_a_uniform_box_and_floats_upright_with_a_low_centre_of_gravity() {
+    let uniform = container(0.0);
+    let low = container(-0.02);
+    let max_tilt = |t: &[(f64, f64, f64, f64)]| t.iter().map(|s| s.3.abs().to_degrees()).fold(0.0, f64::max);
+    // The mean heel after 0.8 s (signed, and its magnitude).
+    let late = |t: &[(f64, f64, f64, f64)]| {
+        let l: Vec<f64> = t.iter().filter(|s| s.0 > 0.8).map(|s| s.3.to_degrees()).collect();
+        (l.iter().sum::<f64>() / l.len() as f64, l.iter().map(|v| v.abs()).sum::<f64>() / l.len() as f64)
+    };
+    let (u, l) = (late(&uniform), late(&low));
+    println!("uniform: largest heel {:.1}°, mean heel after 0.8 s {:.1}°", max_tilt(&uniform), u.1);
+    println!("centre of gravity 20 mm lower: largest heel {:.1}°, mean heel after 0.8 s {:.1}° (signed {:.1}°)", max_tilt(&low), l.1, l.0);
+    // Metacentric height KB + BM − KG: −7.5 mm uniform, +12.5 mm lowered. A uniform box of
+    // nearly square section settles near 45°.
+    assert!(u.1 > 25.0, "the uniform box did not capsize: mean heel {:.1}°", u.1);
+    assert!(l.0.abs() < 3.0 && max_tilt(&low) < 15.0, "the ballasted box did not stay upright: mean heel {:.1}°, largest {:.1}°", l.0, max_tilt(&low));
+}
+

@@ -1,0 +1,120 @@
+"""The Python package `debris_sph`: load / override / run, CLI parity, progress, errors,
+Ctrl-C, ensembles on Dask."""
+import os
+import subprocess
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+import debris_sph as ds
+
+ROOT = Path(__file__).resolve().parents[2]
+BIN = Path(os.environ.get("DEBRIS_SPH_BIN", ROOT / "target" / "release" / "debris-sph"))
+TINY = ROOT / "tests" / "data" / "tiny-2d.toml"
+BODY = ROOT / "tests" / "data" / "tiny-body-2d.toml"
+
+
+def test_load_override_run_round_trip(tmp_path):
+    case = ds.Case.load(TINY)
+    assert case.name == "tiny-2d" and case.t_end == pytest.approx(0.1)
+    fine = case.with_(dp=0.008, formulation={"alpha": 0.02}, time__t_end=0.05)
+    assert fine.overrides() == [("dp", "Python"), ("formulation.alpha", "Python"), ("time.t_end", "Python")]
+    assert case.t_end == pytest.approx(0.1), "with_ must not change the original"
+    info = fine.info()
+    assert info["dp"] == pytest.approx(0.008)
+    assert info["particles"] > ds.Case.load(TINY).info()["particles"]
+    assert [o["name"] for o in info["objects"]] == ["water", "tank"]
+    # The TOML text reads back to the same case.
+    again = ds.Case.from_toml(fine.to_toml(), "again")
+    assert again.to_toml() == fine.to_toml()
+    result = ds.run(fine, threads=2, out=tmp_path, progress=False)
+    assert result.finished
+    assert result.stats["sim_time"] == pytest.approx(0.05, abs=1e-3)
+    assert result.parameters["dp"] == pytest.approx(0.008)
+    h = result.gauges["h_back"]
+    assert h["time"].shape == h["depth"].shape and h["depth"][0] == pytest.approx(0.2, abs=0.01)
+    snap = result.snapshots[-1]
+    assert snap["position"].shape == (snap.particles, 3)
+    reopened = ds.open(result.path)
+    np.testing.assert_array_equal(reopened.gauges["p_wall"]["pressure"], result.gauges["p_wall"]["pressure"])
+
+
+def test_the_cli_and_python_give_identical_results(tmp_path):
+    cli_out = tmp_path / "cli"
+    proc = subprocess.run([str(BIN), "run", str(TINY), "--out", str(cli_out), "--threads", "2"], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    py = ds.run(TINY, threads=2, out=tmp_path / "py", progress=False)
+    cli = ds.open(cli_out / "tiny-2d.h5")
+    assert cli.stats["steps"] == py.stats["steps"]
+    for name in ("h_back", "p_wall", "F_tank"):
+        for k, v in cli.gauges[name].items():
+            if isinstance(v, np.ndarray):
+                np.testing.assert_array_equal(v, py.gauges[name][k], err_msg=f"{name}.{k}")
+    np.testing.assert_array_equal(cli.snapshots[-1]["position"], py.snapshots[-1]["position"])
+
+
+def test_the_progress_callback_is_called(tmp_path):
+    seen = []
+    ds.run(TINY, threads=1, out=tmp_path, progress=seen.append, every=0.0)
+    assert len(seen) > 10
+    assert seen[-1]["time"] == pytest.approx(seen[-1]["t_end"], rel=1e-3)
+    assert all(a["steps"] < b["steps"] for a, b in zip(seen, seen[1:]))
+
+
+def test_a_bad_case_raises_with_the_message():
+    with pytest.raises(ds.CaseError, match=r"formulation\.alphaa.*unknown field `alphaa`"):
+        ds.Case.load(TINY).with_(formulation={"alphaa": 0.1})
+    with pytest.raises(ds.CaseError, match=r"`dp`: must be a positive number"):
+        ds.Case.load(TINY).with_(dp=-1.0)
+    bad = TINY.read_text().replace("dp = 0.01", "dp = 0.01\nspin = 2")
+    with pytest.raises(ds.CaseError, match=r"line 5(.|\n)*unknown field `spin`"):
+        ds.Case.from_toml(bad, "bad.toml")
+
+
+def test_an_instability_raises_a_simulation_error_and_leaves_a_readable_file(tmp_path):
+    # A time step far above the CFL limit blows the density up within a few steps.
+    case = ds.Case.load(TINY).with_(limits={"dt_fixed": 0.01})
+    with pytest.raises(ds.SimulationError) as e:
+        ds.run(case, threads=1, out=tmp_path, progress=False)
+    assert "results up to t" in str(e.value)
+    with h5py.File(tmp_path / "tiny-2d.h5", "r") as f:
+        assert f.attrs["status"].startswith("failed")
+
+
+def test_an_interrupt_stops_cleanly_and_leaves_a_readable_file(tmp_path):
+    def interrupt(p):
+        if p["time"] > 0.02:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        ds.run(TINY, threads=1, out=tmp_path, progress=interrupt, every=0.0)
+    r = ds.open(tmp_path / "tiny-2d.h5")
+    assert r.status.startswith("failed: interrupted") and "KeyboardInterrupt" in r.status
+    assert 0.02 < r.stats["sim_time"] < 0.05
+    assert len(r.gauges["h_back"]["time"]) > 5
+
+
+def test_bodies_come_back_as_arrays(tmp_path):
+    r = ds.run(BODY, threads=2, out=tmp_path, progress=False, snapshots=False)
+    b = r.bodies["box"]
+    assert b["position"].shape == (len(b["time"]), 3) and b["quaternion"].shape == (len(b["time"]), 4)
+    assert b["position"][-1, 0] > 0.41, "the surge pushed the box"
+    assert b["mass"] == pytest.approx(400.0 * 0.05 * 0.1 * 0.05)
+    assert "tank" in b["contact_force"]
+    assert r.summary["bodies"][0]["impact_force_x"] == pytest.approx(b["impact_force_x"])
+
+
+def test_an_ensemble_on_a_local_cluster_is_reproducible(tmp_path):
+    pytest.importorskip("dask.distributed")
+    vary = {"body[0].centre[0]": ("normal", 0.4, 0.01), "material[1].friction": ("uniform", 0.1, 0.3)}
+    a = ds.ensemble(BODY, vary=vary, n=4, seed=7, out=tmp_path / "a", n_workers=2)
+    b = ds.ensemble(BODY, vary=vary, n=4, seed=7, out=tmp_path / "b", n_workers=2)
+    assert len(a) == 4 and list(a["member"]) == [0, 1, 2, 3]
+    assert (a["status"] == "finished").all(), a["status"].tolist()
+    cols = ["body[0].centre[0]", "material[1].friction", "impact_force_x", "impact_time", "impact_yaw_deg", "steps"]
+    assert a[cols].equals(b[cols])
+    assert a["body[0].centre[0]"].nunique() == 4
+    c = ds.ensemble(BODY, vary=vary, n=4, seed=8, out=tmp_path / "c", n_workers=2)
+    assert not c["body[0].centre[0]"].equals(a["body[0].centre[0]"])
