@@ -1,4 +1,5 @@
-//! The `debris-sph` command line: `run` a case, or print its `info` without running it.
+//! The `debris-sph` command line: `run` a case, print its `info` without running it, write a
+//! `report` of a run, or run a `study`.
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -32,6 +33,35 @@ enum Command {
     Info {
         #[command(flatten)]
         case: CaseArgs,
+    },
+    /// Write PNG plots and a markdown page of a run (Python with h5py, numpy and matplotlib:
+    /// $DEBRIS_SPH_PYTHON, else the project's .venv, else python3).
+    Report {
+        /// The run's HDF5 file.
+        run: PathBuf,
+        /// Folder of the report [default: <run>_report beside the file].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Run a family of cases and tabulate them.
+    #[command(subcommand)]
+    Study(Study),
+}
+
+#[derive(Subcommand)]
+enum Study {
+    /// The position study of Stolle et al. (2018, Figure 5): the structure at d_i/4, d_i/2 and d_i
+    /// from the body (d_i: their initial clear distance along x); impact force, time and
+    /// orientation of each.
+    Positions {
+        #[command(flatten)]
+        case: CaseArgs,
+        /// The obstacle that is moved.
+        #[arg(long, default_value = "structure")]
+        structure: String,
+        /// Output folder [default: out/<case name>-positions].
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -72,6 +102,8 @@ fn main() {
     let result = match cli.command {
         Command::Run { case, out, no_snapshots } => cmd_run(&case, out, no_snapshots),
         Command::Info { case } => cmd_info(&case),
+        Command::Report { run, out } => cmd_report(&run, out),
+        Command::Study(Study::Positions { case, structure, out }) => cmd_study_positions(&case, &structure, out),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
@@ -117,6 +149,80 @@ fn cmd_run(args: &CaseArgs, out: Option<PathBuf>, no_snapshots: bool) -> Result<
             Err(anyhow::Error::new(failure).context(format!("the run of {} stopped", case.origin)))
         }
     }
+}
+
+/// The report script, shared with the Python package (`python -m debris_sph.report`).
+const REPORT_PY: &str = include_str!("../crates/py/python/debris_sph/report.py");
+
+fn cmd_report(run_file: &std::path::Path, out: Option<PathBuf>) -> Result<()> {
+    use std::io::Write;
+    use std::process::{Command as Proc, Stdio};
+    if !run_file.is_file() {
+        anyhow::bail!("{}: no such run file", run_file.display());
+    }
+    let venv = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
+    let python = std::env::var_os("DEBRIS_SPH_PYTHON").map(PathBuf::from).unwrap_or_else(|| if venv.is_file() { venv } else { PathBuf::from("python3") });
+    let mut cmd = Proc::new(&python);
+    cmd.arg("-").arg(run_file);
+    if let Some(o) = &out {
+        cmd.arg("--out").arg(o);
+    }
+    let mut child = cmd.stdin(Stdio::piped()).spawn().with_context(|| format!("cannot start {} for the report (set DEBRIS_SPH_PYTHON)", python.display()))?;
+    child.stdin.take().expect("piped").write_all(REPORT_PY.as_bytes())?;
+    let status = child.wait()?;
+    if !status.success() {
+        anyhow::bail!("the report script failed ({status}) with {}: it needs h5py, numpy and matplotlib", python.display());
+    }
+    Ok(())
+}
+
+fn cmd_study_positions(args: &CaseArgs, structure: &str, out: Option<PathBuf>) -> Result<()> {
+    let base = args.load()?;
+    let f = &base.file;
+    let Some(si) = f.obstacle.iter().position(|o| o.name == structure) else {
+        anyhow::bail!("{}: no obstacle named '{structure}' to move (--structure)", base.origin);
+    };
+    let Some(body) = f.body.first() else { anyhow::bail!("{}: the case has no [[body]]", base.origin) };
+    let half_x = match (body.size, body.radius) {
+        (Some(s), _) => 0.5 * s[0],
+        (None, Some(r)) => r,
+        _ => 0.0,
+    };
+    let front = f.obstacle[si].min[0];
+    let d_i = front - (body.centre[0] + half_x);
+    if d_i <= 0.0 {
+        anyhow::bail!("the structure's front face (x = {front} m) is not downstream of the body");
+    }
+    let out_root = out.unwrap_or_else(|| PathBuf::from("out").join(format!("{}-positions", f.name)));
+    let mut rows = Vec::new();
+    for (label, frac) in [("d_i/4", 0.25), ("d_i/2", 0.5), ("d_i", 1.0)] {
+        let mut case = base.clone();
+        let shift = (frac - 1.0) * d_i;
+        let (lo, hi) = (f.obstacle[si].min[0] + shift, f.obstacle[si].max[0] + shift);
+        case.set_key(&format!("obstacle[{si}].min[0]"), toml::Value::Float(lo), "the position study")?;
+        case.set_key(&format!("obstacle[{si}].max[0]"), toml::Value::Float(hi), "the position study")?;
+        let dir = out_root.join(label.replace('/', "_"));
+        eprintln!("debris-sph: position {label}: structure front at x = {lo:.4} m → {}", dir.display());
+        let summary = run::run(&case, &RunOptions { out_dir: dir, snapshots: false }, &mut |_| run::Control::Continue)
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        let b = summary.bodies.first().cloned();
+        rows.push((label, lo, summary, b));
+    }
+    let mut table = String::from("| position | structure front x [m] | impact force m·max|a_x| [N] | impact time [s] | yaw at impact [deg] | orientation | peak contact from the structure [N] | wall time [s] |\n|---|---|---|---|---|---|---|---|\n");
+    for (label, x, s, b) in &rows {
+        let (f_imp, t_imp, yaw, peak) = b.as_ref().map_or((f64::NAN, f64::NAN, f64::NAN, f64::NAN), |b| {
+            let peak = b.contact_peaks.iter().find(|(n, _, _)| n == structure).map_or(0.0, |p| p.1);
+            (b.impact_force_x, b.impact_time, b.impact_yaw_deg, peak)
+        });
+        let r = ((yaw + 45.0).rem_euclid(90.0) - 45.0).abs();
+        let orient = if peak <= 0.0 { "no impact" } else if r < 15.0 { "face" } else { "corner" };
+        table.push_str(&format!("| {label} | {x:.4} | {f_imp:.2} | {t_imp:.4} | {yaw:.1} | {orient} | {peak:.2} | {:.1} |\n", s.timing.wall_s));
+    }
+    print!("{table}");
+    std::fs::create_dir_all(&out_root)?;
+    std::fs::write(out_root.join("positions.md"), &table)?;
+    eprintln!("debris-sph: table written to {}", out_root.join("positions.md").display());
+    Ok(())
 }
 
 fn print_summary(s: &RunSummary) {

@@ -98,6 +98,8 @@ pub struct BodySummary {
     pub contact_peaks: Vec<(String, f64, f64)>,
     /// Centre of mass at the end, m.
     pub final_position: [f64; 3],
+    /// Yaw (rotation about z, deg) at the sample nearest to the impact.
+    pub impact_yaw_deg: f64,
 }
 
 impl RunSummary {
@@ -336,7 +338,16 @@ pub fn body_summaries(sim: &Simulation) -> Vec<BodySummary> {
                 .collect();
             let final_position = r.samples(k).last().map_or([f64::NAN; 3], |s| s.position);
             let (a_s, t_s) = coupling::records::sampled_peak_ax(r.samples(k));
+            let impact_yaw_deg = r
+                .samples(k)
+                .iter()
+                .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
+                .map_or(f64::NAN, |s| {
+                    let [w, x, y, z] = s.quaternion;
+                    (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z)).to_degrees()
+                });
             BodySummary {
+                impact_yaw_deg,
                 name: r.body_name(k).to_string(),
                 mass: w.mass(k),
                 impact_force_x: w.mass(k) * ax.abs(),

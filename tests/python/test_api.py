@@ -118,3 +118,47 @@ def test_an_ensemble_on_a_local_cluster_is_reproducible(tmp_path):
     assert a["body[0].centre[0]"].nunique() == 4
     c = ds.ensemble(BODY, vary=vary, n=4, seed=8, out=tmp_path / "c", n_workers=2)
     assert not c["body[0].centre[0]"].equals(a["body[0].centre[0]"])
+
+
+def test_a_case_built_from_a_dict_runs(tmp_path):
+    spec = {
+        "name": "dict-tank", "dimensions": 2, "dp": 0.02, "time": {"t_end": 0.02},
+        "fluid": [{"name": "water", "min": [0, 0, 0], "max": [0.2, 0, 0.1]}],
+        "wall": [{"name": "tank", "min": [0, 0, 0], "max": [0.2, 0, 0.2], "faces": ["bottom", "left", "right"], "layers": 2}],
+    }
+    case = ds.Case.from_dict(spec)
+    assert case.info()["fluid_particles"] == 10 * 5
+    r = ds.run(case, threads=1, out=tmp_path, progress=False)
+    assert r.finished
+    with pytest.raises(ds.CaseError, match="dp"):
+        ds.Case.from_dict({**spec, "dp": 0})
+
+
+SIGINT_SCRIPT = r'''
+import sys, debris_sph as ds
+case = ds.Case.load(sys.argv[1]).with_(time={"t_end": 20.0})
+print("started", flush=True)
+try:
+    ds.run(case, threads=1, out=sys.argv[2], progress=False, every=0.05)
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+    sys.exit(3)
+'''
+
+
+def test_ctrl_c_stops_a_run_and_leaves_a_readable_file(tmp_path):
+    import signal
+    import sys
+    import time
+
+    script = tmp_path / "long_run.py"
+    script.write_text(SIGINT_SCRIPT)
+    proc = subprocess.Popen([sys.executable, str(script), str(TINY), str(tmp_path / "out")], stdout=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == "started"
+    time.sleep(2.0)
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 3 and "interrupted" in out
+    r = ds.open(tmp_path / "out" / "tiny-2d.h5")
+    assert r.status.startswith("failed: interrupted") and "KeyboardInterrupt" in r.status
+    assert 0.0 < r.stats["sim_time"] < 20.0

@@ -11,8 +11,8 @@ use pyo3::exceptions::{PyException, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::path::PathBuf;
-use std::sync::Mutex;
-use std::time::Instant;
+use std::sync::{mpsc, Arc, Mutex};
+use std::time::{Duration, Instant};
 
 create_exception!(_native, CaseError, PyValueError, "A case file or an override that makes no sense: the message names the key and its line.");
 create_exception!(_native, SimulationError, PyException, "A run that stopped: the message names the cause; results up to then are in the output file.");
@@ -75,6 +75,15 @@ impl NativeCase {
     #[pyo3(signature = (text, origin = "<text>", base_dir = None))]
     fn from_toml(text: &str, origin: &str, base_dir: Option<PathBuf>) -> PyResult<Self> {
         Ok(NativeCase { inner: Case::from_text_in(text, origin, base_dir).map_err(case_err)? })
+    }
+
+    /// A case from a dict of the case format (nested dicts and lists, as the TOML would be).
+    #[staticmethod]
+    #[pyo3(signature = (value, origin = "<dict>", base_dir = None))]
+    fn from_dict(value: &Bound<'_, PyDict>, origin: &str, base_dir: Option<PathBuf>) -> PyResult<Self> {
+        let v = to_toml(value.as_any())?;
+        let text = toml::to_string(&v).map_err(|e| CaseError::new_err(format!("{origin}: cannot write the dict as TOML: {e}")))?;
+        Ok(NativeCase { inner: Case::from_text_in(&text, origin, base_dir).map_err(case_err)? })
     }
 
     /// Set one key (dotted path, list items by index) to a Python value, in place.
@@ -201,10 +210,19 @@ fn progress_dict<'py>(py: Python<'py>, p: &Progress) -> PyResult<Bound<'py, PyDi
     Ok(d)
 }
 
-/// Run `case` to its t_end on the CPU. The GIL is released while it runs; every `every`
-/// seconds (wall) it is taken back to check for Ctrl-C and to call `callback(progress: dict)`.
-/// A KeyboardInterrupt, or an exception raised by the callback, stops the run cleanly (the
-/// file stays readable, its status says why) and is raised again. Returns the run summary.
+/// Messages from the thread that runs the case to the Python thread that watches it.
+enum Msg {
+    Progress(Progress),
+    Done(Result<RunSummary, runner::RunFailure>),
+    Failed(String),
+}
+
+/// Run `case` to its t_end on the CPU. The run goes on a thread of its own; the calling
+/// (Python) thread waits for it with the GIL released, and takes the GIL back every `every`
+/// seconds (wall) to check for Ctrl-C and to call `callback(progress: dict)`. A
+/// KeyboardInterrupt, or an exception raised by the callback, stops the run cleanly at its next
+/// step (the file stays readable, its status says why) and is raised again. Returns the run
+/// summary.
 #[pyfunction(name = "run")]
 #[pyo3(signature = (case, out, threads = None, snapshots = true, callback = None, every = 0.2))]
 fn run_case<'py>(
@@ -216,53 +234,72 @@ fn run_case<'py>(
     callback: Option<Py<PyAny>>,
     every: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let pending: Mutex<Option<PyErr>> = Mutex::new(None);
+    let stop: Arc<Mutex<Option<String>>> = Arc::new(Mutex::new(None));
+    let (tx, rx) = mpsc::channel::<Msg>();
     let inner = case.inner.clone();
     let opts = RunOptions { out_dir: out, snapshots };
-    let result = py.detach(|| {
+    let every = every.max(0.0);
+    let stop_flag = Arc::clone(&stop);
+    let worker = std::thread::spawn(move || {
         let mut last = Instant::now();
+        let progress_tx = tx.clone();
         let mut on_progress = |p: &Progress| {
-            let finished = p.time >= p.t_end * (1.0 - 1e-12);
-            if last.elapsed().as_secs_f64() < every && !finished {
-                return Control::Continue;
+            if let Some(reason) = stop_flag.lock().unwrap().clone() {
+                return Control::Stop(reason);
             }
-            last = Instant::now();
-            Python::attach(|py| {
-                let outcome = py.check_signals().and_then(|_| match &callback {
-                    Some(cb) => progress_dict(py, p).and_then(|d| cb.call1(py, (d,))).map(|_| ()),
-                    None => Ok(()),
-                });
-                match outcome {
-                    Ok(()) => Control::Continue,
-                    Err(e) => {
-                        let reason = if e.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py) { "KeyboardInterrupt".to_string() } else { format!("the progress callback raised {e}") };
-                        *pending.lock().unwrap() = Some(e);
-                        Control::Stop(reason)
+            let finished = p.time >= p.t_end * (1.0 - 1e-12);
+            if finished || last.elapsed().as_secs_f64() >= every {
+                last = Instant::now();
+                let _ = progress_tx.send(Msg::Progress(*p));
+            }
+            Control::Continue
+        };
+        let msg = match threads {
+            Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
+                Ok(pool) => Msg::Done(pool.install(|| runner::run(&inner, &opts, &mut on_progress))),
+                Err(e) => Msg::Failed(format!("cannot start {n} threads: {e}")),
+            },
+            None => Msg::Done(runner::run(&inner, &opts, &mut on_progress)),
+        };
+        let _ = tx.send(msg);
+    });
+    // (A Mutex so that the waiting closure is Send, as detaching requires.)
+    let rx = Mutex::new(rx);
+    let mut pending: Option<PyErr> = None;
+    let wait = Duration::from_secs_f64(every.clamp(0.01, 0.5));
+    let result = loop {
+        let msg = py.detach(|| rx.lock().unwrap().recv_timeout(wait));
+        if pending.is_none() {
+            if let Err(e) = py.check_signals() {
+                *stop.lock().unwrap() = Some("KeyboardInterrupt".into());
+                pending = Some(e);
+            }
+        }
+        match msg {
+            Ok(Msg::Progress(p)) => {
+                if let (Some(cb), None) = (&callback, &pending) {
+                    if let Err(e) = progress_dict(py, &p).and_then(|d| cb.call1(py, (d,))) {
+                        *stop.lock().unwrap() = Some(format!("the progress callback raised {e}"));
+                        pending = Some(e);
                     }
                 }
-            })
-        };
-        let mut go = || runner::run(&inner, &opts, &mut on_progress);
-        match threads {
-            Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
-                Ok(pool) => Ok(pool.install(go)),
-                Err(e) => Err(format!("cannot start {n} threads: {e}")),
-            },
-            None => Ok(go()),
+            }
+            Ok(Msg::Done(r)) => break Ok(r),
+            Ok(Msg::Failed(m)) => break Err(m),
+            Err(mpsc::RecvTimeoutError::Timeout) => {}
+            Err(mpsc::RecvTimeoutError::Disconnected) => break Err("the run thread ended without a result".to_string()),
         }
-    });
-    let result = result.map_err(SimulationError::new_err)?;
-    match result {
+    };
+    let _ = py.detach(|| worker.join());
+    if let Some(e) = pending {
+        return Err(e);
+    }
+    match result.map_err(SimulationError::new_err)? {
         Ok(summary) => summary_dict(py, &summary),
-        Err(failure) => {
-            if let Some(e) = pending.lock().unwrap().take() {
-                return Err(e);
-            }
-            match &failure.error {
-                RunError::Case(e) => Err(CaseError::new_err(e.to_string())),
-                _ => Err(SimulationError::new_err(failure.to_string())),
-            }
-        }
+        Err(failure) => match &failure.error {
+            RunError::Case(e) => Err(CaseError::new_err(e.to_string())),
+            _ => Err(SimulationError::new_err(failure.to_string())),
+        },
     }
 }
 

@@ -35,6 +35,13 @@ class Case:
         """A case from TOML text; `origin` names it in messages."""
         return Case(NativeCase.from_toml(text, origin, None if base_dir is None else os.fspath(base_dir)))
 
+    @staticmethod
+    def from_dict(value: Mapping[str, Any], origin: str = "<dict>", base_dir: "str | os.PathLike[str] | None" = None) -> "Case":
+        """A case built in Python: a dict of the case format (docs/case-format.md), e.g.
+        ``{"name": "tank", "dimensions": 2, "dp": 0.01, "time": {"t_end": 1.0},
+        "fluid": [{"name": "water", "min": [0, 0, 0], "max": [0.5, 0, 0.3]}], ...}``."""
+        return Case(NativeCase.from_dict(dict(value), origin, None if base_dir is None else os.fspath(base_dir)))
+
     def with_(self, overrides: "Mapping[str, Any] | None" = None, **keys: Any) -> "Case":
         """A copy with keys overridden.
 
