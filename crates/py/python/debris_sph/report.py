@@ -138,9 +138,12 @@ def main(argv=None):
                 if len(tb) < 2:
                     continue
                 pos, vel, q = grp["position"][()], grp["velocity"][()], grp["quaternion"][()]
-                yaw = yaw_deg(q)
+                two_d = int(par.get("dimensions", 3)) == 2
+                # In 2D the body turns about y only: plot that angle (a yaw would flip 0/180°).
+                yaw = np.degrees(2.0 * np.arctan2(q[:, 2], q[:, 0])) if two_d else yaw_deg(q)
+                angle_label = "rotation about y [deg]" if two_d else "yaw [deg]"
                 fig, axes = plt.subplots(5, 1, figsize=(8, 10), sharex=True)
-                for ax, (series, label) in zip(axes, [(pos[:, 0], "x [m]"), (pos[:, 1], "y [m]"), (vel[:, 0], "v_x [m/s]"), (vel[:, 1], "v_y [m/s]"), (yaw, "yaw [deg]")]):
+                for ax, (series, label) in zip(axes, [(pos[:, 0], "x [m]"), (pos[:, 1], "y [m]"), (vel[:, 0], "v_x [m/s]"), (vel[:, 1], "v_y [m/s]"), (yaw, angle_label)]):
                     ax.plot(tb, series)
                     ax.set_ylabel(label)
                     ax.grid(alpha=0.3)
@@ -156,7 +159,8 @@ def main(argv=None):
                 lines += [f"## Body `{b}` (m = {ba['mass']:.4g} kg)", "",
                           f"- impact force m·max|a_x| (every contact substep): **{f_imp:.2f} N** at t = {t_imp:.4f} s; "
                           f"from the 1 kHz velocity samples: {f_s:.2f} N",
-                          f"- at that time: x = {pos[k, 0]:.4f} m, y = {pos[k, 1]:.4f} m, yaw = {yaw[k]:.1f}° ({orientation(yaw[k])} first)",
+                          (f"- at that time: x = {pos[k, 0]:.4f} m, rotation about y = {yaw[k]:.1f}°" if two_d else
+                           f"- at that time: x = {pos[k, 0]:.4f} m, y = {pos[k, 1]:.4f} m, yaw = {yaw[k]:.1f}° ({orientation(yaw[k])} first)"),
                           f"- final position: x = {pos[-1, 0]:.4f} m, y = {pos[-1, 1]:.4f} m, z = {pos[-1, 2]:.4f} m", ""]
                 fig, ax = plt.subplots(figsize=(8, 3.5))
                 cf = grp.get("contact_force")
