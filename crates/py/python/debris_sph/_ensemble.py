@@ -85,7 +85,8 @@ def ensemble(
     seed: the draws come from ``numpy.random.default_rng(seed)``: the same seed gives the same
         members, and (same `threads`) the same results.
     client: a ``dask.distributed.Client`` (a cluster of any size); default a LocalCluster of
-        `n_workers` processes with one thread each, closed at the end.
+        `n_workers` workers running as threads of this process (the runs release the GIL),
+        closed at the end.
     threads: solver threads per member.
     """
     import pandas as pd
@@ -104,7 +105,9 @@ def ensemble(
     own = client is None
     cluster = None
     if own:
-        cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None)
+        # Workers as threads of this process: the runs release the GIL, and a script needs no
+        # `if __name__ == "__main__"` guard (worker processes would re-import it).
+        cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=False, dashboard_address=None)
         client = Client(cluster)
     try:
         futures = [
