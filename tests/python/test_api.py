@@ -135,7 +135,9 @@ def test_a_case_built_from_a_dict_runs(tmp_path):
 
 
 SIGINT_SCRIPT = r'''
-import sys, debris_sph as ds
+import signal, sys, debris_sph as ds
+# As in an interactive Python: a process started in the background inherits SIGINT ignored.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 case = ds.Case.load(sys.argv[1]).with_(time={"t_end": 20.0})
 print("started", flush=True)
 try:
