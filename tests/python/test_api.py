@@ -164,3 +164,16 @@ def test_ctrl_c_stops_a_run_and_leaves_a_readable_file(tmp_path):
     r = ds.open(tmp_path / "out" / "tiny-2d.h5")
     assert r.status.startswith("failed: interrupted") and "KeyboardInterrupt" in r.status
     assert 0.0 < r.stats["sim_time"] < 20.0
+
+
+def test_the_particles_of_a_case_come_back_as_numpy_arrays():
+    case = ds.Case.load(BODY)
+    p = case.particles()
+    info = case.info()
+    n = info["particles"]
+    assert p["position"].shape == (n, 3) and p["position"].dtype == np.float64
+    assert p["velocity"].shape == (n, 3) and p["density"].shape == (n,)
+    kinds = np.bincount(p["kind"], minlength=3)
+    assert list(kinds) == [info["fluid_particles"], info["boundary_particles"], info["floating_particles"]]
+    box = p["position"][p["kind"] == 2]
+    assert np.allclose(box.mean(axis=0), [0.4, 0.0, 0.025], atol=1e-9)

@@ -6,6 +6,7 @@
 
 use debris_sph::case::{BuiltCase, Case, CaseError as RustCaseError};
 use debris_sph::run::{self as runner, Control, Progress, RunError, RunOptions, RunSummary};
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyValueError};
 use pyo3::prelude::*;
@@ -120,6 +121,24 @@ impl NativeCase {
     /// The keys overridden so far and what set them.
     fn overrides(&self) -> Vec<(String, String)> {
         self.inner.overrides().to_vec()
+    }
+
+    /// Generate the particles and return them as numpy arrays: `position` (N×3, m),
+    /// `velocity` (N×3, m/s), `density` (kg/m³), `kind` (0 fluid, 1 boundary, 2 floating body),
+    /// `object` (index into `info()["objects"]`) — to look at a case before running it.
+    fn particles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let built = py.detach(|| self.inner.build()).map_err(case_err)?;
+        let p = built.simulation.particles();
+        let n = p.len();
+        let pos: Vec<f64> = (0..n).flat_map(|i| p.pos.get(i)).collect();
+        let vel: Vec<f32> = (0..n).flat_map(|i| p.vel.get(i)).collect();
+        let d = PyDict::new(py);
+        d.set_item("position", PyArray1::from_vec(py, pos).reshape([n, 3])?)?;
+        d.set_item("velocity", PyArray1::from_vec(py, vel).reshape([n, 3])?)?;
+        d.set_item("density", PyArray1::from_slice(py, &p.rho))?;
+        d.set_item("kind", PyArray1::from_vec(py, p.kind.iter().map(|k| *k as u8).collect::<Vec<u8>>()))?;
+        d.set_item("object", PyArray1::from_slice(py, &p.object))?;
+        Ok(d)
     }
 
     /// Build the case (generate the particles) and describe it.

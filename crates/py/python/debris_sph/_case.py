@@ -84,6 +84,12 @@ class Case:
         """Generate the particles and describe the case: particles per kind, h, c0, domain, objects."""
         return self._native.info()
 
+    def particles(self) -> Dict[str, Any]:
+        """Generate the particles and return them as numpy arrays (``position`` N×3 m,
+        ``velocity``, ``density``, ``kind`` 0 fluid / 1 boundary / 2 body, ``object``), to look at
+        the case before running it."""
+        return self._native.particles()
+
     def to_toml(self) -> str:
         """The case as TOML text, every default written out."""
         return self._native.to_toml()
