@@ -8,6 +8,7 @@
 //! The physics lives in the `sph-core` crate, re-exported as [`sph_core`].
 
 pub mod case;
+pub mod convergence;
 pub mod output;
 pub mod run;
 

@@ -63,6 +63,21 @@ enum Study {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The speed–accuracy study: the case at several dp, a gauge compared with the finest run,
+    /// wall time beside it; a table (markdown, CSV), the observed order, a Pareto plot (PNG).
+    Convergence {
+        #[command(flatten)]
+        case: CaseArgs,
+        /// Particle spacings, m, comma-separated (e.g. 0.02,0.01,0.005).
+        #[arg(long, value_delimiter = ',', required = true)]
+        dps: Vec<f64>,
+        /// The gauge compared [default: the case's first].
+        #[arg(long)]
+        gauge: Option<String>,
+        /// Output folder [default: out/<case name>-convergence].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 #[derive(Args)]
@@ -104,6 +119,7 @@ fn main() {
         Command::Info { case } => cmd_info(&case),
         Command::Report { run, out } => cmd_report(&run, out),
         Command::Study(Study::Positions { case, structure, out }) => cmd_study_positions(&case, &structure, out),
+        Command::Study(Study::Convergence { case, dps, gauge, out }) => cmd_study_convergence(&case, &dps, gauge.as_deref(), out),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
@@ -154,14 +170,59 @@ fn cmd_run(args: &CaseArgs, out: Option<PathBuf>, no_snapshots: bool) -> Result<
 /// The report script, shared with the Python package (`python -m debris_sph.report`).
 const REPORT_PY: &str = include_str!("../crates/py/python/debris_sph/report.py");
 
+/// The Python that draws plots: $DEBRIS_SPH_PYTHON, else the project's .venv, else python3.
+fn plotting_python() -> PathBuf {
+    let venv = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
+    std::env::var_os("DEBRIS_SPH_PYTHON").map(PathBuf::from).unwrap_or_else(|| if venv.is_file() { venv } else { PathBuf::from("python3") })
+}
+
+/// The Pareto plot of a convergence study (error against wall time), from its CSV.
+const PARETO_PY: &str = r#"
+import csv, sys
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+rows = list(csv.DictReader(open(sys.argv[1])))
+coarse = [r for r in rows if float(r["error"]) > 0]
+fig, ax = plt.subplots(figsize=(6, 4))
+ax.loglog([float(r["wall_s"]) for r in coarse], [float(r["error"]) for r in coarse], "o-")
+for r in coarse:
+    ax.annotate(f"dp = {r['dp_m']}", (float(r["wall_s"]), float(r["error"])), textcoords="offset points", xytext=(5, 5), fontsize=8)
+ax.set_xlabel("wall time [s]")
+ax.set_ylabel("error against the finest run")
+ax.set_title(sys.argv[3], fontsize=9)
+ax.grid(alpha=0.3, which="both")
+fig.tight_layout()
+fig.savefig(sys.argv[2], dpi=110)
+"#;
+
+fn cmd_study_convergence(args: &CaseArgs, dps: &[f64], gauge: Option<&str>, out: Option<PathBuf>) -> Result<()> {
+    let base = args.load()?;
+    let out_root = out.unwrap_or_else(|| PathBuf::from("out").join(format!("{}-convergence", base.file.name)));
+    let result = debris_sph::convergence::convergence(&base, dps, gauge, &mut |dp| eprintln!("debris-sph: convergence study: dp = {dp} m"))?;
+    let table = result.markdown();
+    print!("{table}");
+    std::fs::create_dir_all(&out_root)?;
+    let csv = out_root.join("convergence.csv");
+    std::fs::write(out_root.join("convergence.md"), &table)?;
+    std::fs::write(&csv, result.csv())?;
+    let png = out_root.join("pareto.png");
+    let title = format!("{}: {} ({})", base.file.name, result.gauge, result.quantity);
+    let status = std::process::Command::new(plotting_python()).arg("-c").arg(PARETO_PY).arg(&csv).arg(&png).arg(&title).status();
+    match status {
+        Ok(s) if s.success() => eprintln!("debris-sph: {} and the Pareto plot {}", csv.display(), png.display()),
+        _ => eprintln!("debris-sph: {} written; no plot (needs Python with matplotlib: set DEBRIS_SPH_PYTHON)", csv.display()),
+    }
+    Ok(())
+}
+
 fn cmd_report(run_file: &std::path::Path, out: Option<PathBuf>) -> Result<()> {
     use std::io::Write;
     use std::process::{Command as Proc, Stdio};
     if !run_file.is_file() {
         anyhow::bail!("{}: no such run file", run_file.display());
     }
-    let venv = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
-    let python = std::env::var_os("DEBRIS_SPH_PYTHON").map(PathBuf::from).unwrap_or_else(|| if venv.is_file() { venv } else { PathBuf::from("python3") });
+    let python = plotting_python();
     let mut cmd = Proc::new(&python);
     cmd.arg("-").arg(run_file);
     if let Some(o) = &out {
