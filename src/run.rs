@@ -328,7 +328,7 @@ pub fn body_summaries(sim: &Simulation) -> Vec<BodySummary> {
     (0..r.body_count())
         .map(|k| {
             let p = r.peaks(k);
-            let (ax, t) = if p.ax_max.value.abs() >= p.ax_min.value.abs() { (p.ax_max.value, p.ax_max.time) } else { (p.ax_min.value, p.ax_min.time) };
+            let coupling::Peak { value: ax, time: t } = p.ax_extreme();
             let contact_peaks = p
                 .contact_max
                 .iter()

@@ -90,7 +90,7 @@ impl BodySets {
             }
             let p = r.peaks(k);
             let m = w.mass(k);
-            let (ax, t_ax) = if p.ax_max.value.abs() >= p.ax_min.value.abs() { (p.ax_max.value, p.ax_max.time) } else { (p.ax_min.value, p.ax_min.time) };
+            let coupling::Peak { value: ax, time: t_ax } = p.ax_extreme();
             if ax.is_finite() {
                 set_f64(&set.group, "impact_force_x", m * ax.abs())?;
                 set_f64(&set.group, "impact_force_x_time", t_ax)?;

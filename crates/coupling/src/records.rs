@@ -55,6 +55,13 @@ pub struct BodyPeaks {
     pub contact_max: Vec<(Peak, [f64; 3])>,
 }
 
+impl BodyPeaks {
+    /// The a_x of largest magnitude (either sign) and when: m·|value| is the study's impact force.
+    pub fn ax_extreme(&self) -> Peak {
+        if self.ax_max.value.abs() >= self.ax_min.value.abs() { self.ax_max } else { self.ax_min }
+    }
+}
+
 /// All bodies' records.
 #[derive(Clone, Debug)]
 pub struct Records {
@@ -63,8 +70,6 @@ pub struct Records {
     interval: f64,
     next: Vec<f64>,
     samples: Vec<Vec<BodySample>>,
-    /// Samples already handed out by `take_samples`.
-    taken: Vec<usize>,
     peaks: Vec<BodyPeaks>,
     last_acc: Vec<[f64; 3]>,
 }
@@ -76,7 +81,6 @@ impl Records {
         Records {
             next: vec![0.0; n],
             samples: vec![Vec::new(); n],
-            taken: vec![0; n],
             peaks: vec![peaks; n],
             last_acc: vec![[0.0; 3]; n],
             names,
@@ -146,12 +150,6 @@ impl Records {
         &self.samples[k]
     }
 
-    /// The samples of body `k` not handed out before.
-    pub fn take_samples(&mut self, k: usize) -> &[BodySample] {
-        let from = self.taken[k];
-        self.taken[k] = self.samples[k].len();
-        &self.samples[k][from..]
-    }
 
     pub fn peaks(&self, k: usize) -> &BodyPeaks {
         &self.peaks[k]

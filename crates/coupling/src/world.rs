@@ -12,7 +12,7 @@
 
 use crate::contact::{self, hertz};
 use crate::material::{Material, PairMaterial};
-use crate::records::{BodyPeaks, BodySample, Records};
+use crate::records::{BodySample, Records};
 use crate::shape::{MassProps, Shape};
 use rapier3d_f64::prelude::*;
 use sph_core::bodies::{BodyDynamics, BodyLoad, Stage};
@@ -239,10 +239,6 @@ impl RigidBodies {
 
     pub fn records(&self) -> &Records {
         &self.records
-    }
-
-    pub fn records_mut(&mut self) -> &mut Records {
-        &mut self.records
     }
 
     /// The pose SPH places body k's particles by.
@@ -493,7 +489,3 @@ impl BodyDynamics for RigidBodies {
     }
 }
 
-/// Peaks of body `k` (exposed for the run summary).
-pub fn peaks(r: &RigidBodies, k: usize) -> &BodyPeaks {
-    r.records.peaks(k)
-}
