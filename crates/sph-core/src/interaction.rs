@@ -223,7 +223,7 @@ struct ChunkOut<'a> {
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma")]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,popcnt")]
 unsafe fn chunk_avx512<const DDT: u8>(c: &PairConstants, inp: &InteractionInput, o: ChunkOut) {
     chunk_generic::<DDT, true>(c, inp, o)
 }

@@ -1,10 +1,17 @@
-//! The neighbour grid: cells of size 2h (the kernel support) over the domain, particles
-//! counting-sorted by cell so that each cell's particles are contiguous — fluid first, then
-//! boundary, so that a pass that wants only fluid neighbours scans only fluid — and each
-//! particle's position relative to its own cell corner in `f32` (see `particles.rs` for why).
+//! The neighbour grid: cells over the domain, particles counting-sorted by cell so that each
+//! cell's particles are contiguous — fluid first, then boundary, so that a pass that wants only
+//! fluid neighbours scans only fluid — and each particle's position relative to its own cell
+//! corner in `f32` (see `particles.rs` for why).
 //!
-//! The neighbours of a particle lie in its own cell and the 26 around it (8 in 2D). A pair's
-//! distance vector is `posc[a] − posc[b] + (cell_a − cell_b)·cell_size`, the last term exact.
+//! Cells are numbered x fastest, so the cells of one row (fixed y, z) are contiguous in memory
+//! and a run of neighbour cells along x is one range of particles. The neighbours of a particle
+//! lie within `reach` cells of its own along each axis (`reach` = ⌈2h / cell size⌉). The solver
+//! uses cells of 2h (reach 1): a particle's 3 × 3 rows of 3 cells are 9 contiguous runs of ~120
+//! candidates in 3D. Cells of h (reach 2, supported and tested) hold 2.6 times fewer candidates
+//! once the rows are trimmed to the support sphere, but their 5 × 5 short rows of ~20 candidates
+//! leave the 16-wide scan lanes a third empty, and the dam-break anchor ran 27 % slower with them
+//! than with rows of 2h cells (measured, `BENCHMARKS.md`). A pair's distance vector is
+//! `posc[a] − posc[b] + (cell_a − cell_b)·cell_size`, the last term exact.
 
 use crate::params::Dim;
 use crate::particles::ParticleKind;
@@ -17,10 +24,12 @@ use std::ops::Range;
 pub struct GridShape {
     /// Corner of cell (0, 0, 0), m.
     pub origin: [f64; 3],
-    /// Cell edge, m (2h).
+    /// Cell edge, m.
     pub cell_size: f64,
     /// Cells along x, y, z (y = 1 in 2D).
     pub dims: [u32; 3],
+    /// How many cells away along an axis a neighbour can be: ⌈support / cell_size⌉.
+    pub reach: u32,
 }
 
 impl GridShape {
@@ -66,9 +75,9 @@ impl GridShape {
 
     /// Neighbour-cell offsets along axis `a` that stay inside the grid.
     #[inline(always)]
-    fn span(&self, c: [u32; 3], a: usize) -> Range<i32> {
-        let lo = if c[a] == 0 { 0 } else { -1 };
-        let hi = if c[a] + 1 >= self.dims[a] { 0 } else { 1 };
+    pub fn span(&self, c: [u32; 3], a: usize) -> Range<i32> {
+        let lo = -(c[a].min(self.reach) as i32);
+        let hi = (self.dims[a] - 1 - c[a]).min(self.reach) as i32;
         lo..hi + 1
     }
 }
@@ -90,14 +99,19 @@ pub struct CellGrid {
 }
 
 impl CellGrid {
-    /// A grid covering `[min, max]` with cells of `cell_size`.
-    pub fn new(dim: Dim, min: [f64; 3], max: [f64; 3], cell_size: f64) -> Self {
+    /// A grid covering `[min, max]` with cells of `cell_size`, for neighbours within `support`
+    /// (2h), m. Cells smaller than a third of the support are widened to that (the neighbour
+    /// scan reaches at most 3 cells away).
+    pub fn new(dim: Dim, min: [f64; 3], max: [f64; 3], cell_size: f64, support: f64) -> Self {
+        let cell_size = cell_size.max(support / crate::pair_buffer::MAX_REACH as f64);
         let n = |a: usize| (((max[a] - min[a]) / cell_size).floor().max(0.0) as u32) + 1;
         let dims = match dim {
             Dim::Three => [n(0), n(1), n(2)],
             Dim::Two => [n(0), 1, n(2)],
         };
-        let shape = GridShape { origin: min, cell_size, dims };
+        // The tolerance keeps an exact ratio (cells of h: 2) from rounding up to one cell more.
+        let reach = ((support / cell_size) * (1.0 - 1e-12)).ceil().max(1.0) as u32;
+        let shape = GridShape { origin: min, cell_size, dims, reach };
         let ncells = shape.cell_count();
         CellGrid {
             shape,
@@ -196,7 +210,7 @@ impl CellGrid {
             });
     }
 
-    /// Call `f(range, fluid_end, offset)` for cell `cell` and each of its neighbour cells that
+    /// Call `f(range, fluid_end, offset)` for cell `cell` and each cell within `reach` of it that
     /// holds particles: `range` its particles, fluid ones in `range.start..fluid_end`, and
     /// `offset` = (cell − neighbour cell)·cell_size, the vector to add to `posc[a] − posc[b]` to
     /// get r_ab.
@@ -219,38 +233,10 @@ impl CellGrid {
         }
     }
 
-    /// The non-empty cells among `cell` and its neighbours, as (start, fluid end, end, offset)
-    /// with the meaning of [`CellGrid::for_each_neighbour_cell`]; a plain array, for hot loops
-    /// that must not go through closures.
-    #[inline(always)]
-    pub fn neighbour_cells(&self, cell: u32) -> NeighbourCells {
-        let mut out = NeighbourCells { items: [(0, 0, 0, [0.0; 3]); 27], n: 0 };
-        self.for_each_neighbour_cell(cell, |r, fe, off| {
-            out.items[out.n] = (r.start as u32, fe as u32, r.end as u32, off);
-            out.n += 1;
-        });
-        out
-    }
-
     /// Call `f(range)` for the fluid particles of the cells that can hold fluid within 2h of
     /// point `p`.
     pub fn for_each_fluid_near(&self, p: [f64; 3], mut f: impl FnMut(Range<usize>)) {
         let c = self.shape.coords_of(p);
         self.for_each_neighbour_cell(self.shape.index(c), |r, fe, _| f(r.start..fe));
-    }
-}
-
-/// Up to 27 neighbour cells: (first particle, end of its fluid, end, offset to add to
-/// posc[a] − posc[b]).
-#[derive(Clone, Copy, Debug)]
-pub struct NeighbourCells {
-    pub items: [(u32, u32, u32, [f32; 3]); 27],
-    pub n: usize,
-}
-
-impl NeighbourCells {
-    #[inline(always)]
-    pub fn as_slice(&self) -> &[(u32, u32, u32, [f32; 3])] {
-        &self.items[..self.n]
     }
 }

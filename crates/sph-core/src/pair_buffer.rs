@@ -9,6 +9,8 @@ use crate::neighbours::CellGrid;
 pub(crate) const L: usize = 16;
 /// Capacity of the buffer (a multiple of L); more neighbours are processed in batches.
 pub(crate) const CAP: usize = 512;
+/// The largest `GridShape::reach` the scan supports (the solver's cells of h need 2).
+pub(crate) const MAX_REACH: usize = 3;
 
 /// What fills the buffer past the last neighbour, up to a multiple of L: an index to read (any
 /// particle of the stage) and a distance |r| for which every pair term vanishes (0 for a
@@ -46,6 +48,11 @@ impl Neighbours {
     /// multiple of L with `pad` (entries whose every pair term is exactly 0). No closures:
     /// everything here inlines into the vectorised caller. `AVX512` selects the 16-wide
     /// compress-store scan.
+    ///
+    /// The candidates are read row by row (cells along x at fixed y, z: contiguous in memory),
+    /// each row trimmed to the cells that the sphere of radius 2h around the point reaches, and
+    /// rows the sphere misses skipped. A fluid-only pass reads each cell's fluid run, merging the
+    /// runs of consecutive cells that hold no boundary particle.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub fn gather<P: PairPass, const AVX512: bool>(
@@ -58,35 +65,118 @@ impl Neighbours {
         pass: &mut P,
     ) {
         let (px, py, pz) = (&g.posc.x[..], &g.posc.y[..], &g.posc.z[..]);
+        let s = &g.shape;
+        let c = s.coords(cell);
+        let cs = s.cell_size as f32;
+        // A hair wider than 2h, so that rounding never drops a pair the r² test would keep.
+        let reach2 = support2 * (1.0 + 1e-5);
+        // Squared distance from the point to the slab of cells at offset d along each axis, for
+        // d in −REACH..=REACH (index d + REACH); a slab out of reach or out of the grid gets ∞.
+        let spans = [s.span(c, 0), s.span(c, 1), s.span(c, 2)];
+        let mut gap2 = [[f32::INFINITY; 2 * MAX_REACH + 1]; 3];
+        for a in 0..3 {
+            for d in spans[a].clone() {
+                let gap = if d < 0 {
+                    point[a] + (-d - 1) as f32 * cs
+                } else if d > 0 {
+                    d as f32 * cs - point[a]
+                } else {
+                    0.0
+                };
+                gap2[a][(d + MAX_REACH as i32) as usize] = gap * gap;
+            }
+        }
+        let at = |a: usize, d: i32| gap2[a][(d + MAX_REACH as i32) as usize];
         self.n = 0;
-        let cells = g.neighbour_cells(cell);
-        for &(start, fluid_end, end, off) in cells.as_slice() {
-            let o = [point[0] + off[0], point[1] + off[1], point[2] + off[2]];
-            let mut b = start as usize;
-            let end = if P::FLUID_ONLY { fluid_end as usize } else { end as usize };
-            while b < end {
-                if self.n > CAP - L {
-                    pass.pairs(self);
-                    self.n = 0;
+        for dz in spans[2].clone() {
+            let gz = at(2, dz);
+            if gz >= reach2 {
+                continue;
+            }
+            for dy in spans[1].clone() {
+                // The cells along x that the sphere's section at this row reaches.
+                let w2 = reach2 - (gz + at(1, dy));
+                let (mut lo, mut hi) = (spans[0].start, spans[0].end - 1);
+                while lo <= hi && at(0, lo) >= w2 {
+                    lo += 1;
                 }
-                let count = (end - b).min(L);
-                #[cfg(target_arch = "x86_64")]
-                if AVX512 {
-                    // SAFETY: only instantiated with AVX512 = true from functions compiled for
-                    // and dispatched to CPUs with AVX-512; b + count ≤ the particle count.
-                    unsafe { self.scan_avx512(px, py, pz, b, count, o, support2) };
-                    b += count;
+                while hi > lo && at(0, hi) >= w2 {
+                    hi -= 1;
+                }
+                if lo > hi {
                     continue;
                 }
-                self.scan_scalar(px, py, pz, b, count, o, support2);
-                b += count;
+                // The cell of this row at dx = 0: cell_b − base = dx for the row's cells.
+                let base = s.index([c[0], (c[1] as i32 + dy) as u32, (c[2] as i32 + dz) as u32]);
+                let first = (base as i32 + lo) as usize;
+                let last = (base as i32 + hi) as usize;
+                let o = [point[0], point[1] - dy as f32 * cs, point[2] - dz as f32 * cs];
+                if P::FLUID_ONLY {
+                    let mut k = first;
+                    while k <= last {
+                        let start = g.cell_start[2 * k] as usize;
+                        let mut end = g.cell_start[2 * k + 1] as usize;
+                        // Extend over the next cells while no boundary particle lies between.
+                        while k < last && g.cell_start[2 * k + 2] as usize == end {
+                            k += 1;
+                            end = g.cell_start[2 * k + 1] as usize;
+                        }
+                        self.scan_range::<P, AVX512>(g, px, py, pz, start, end, base, o, cs, support2, pad, pass);
+                        k += 1;
+                    }
+                } else {
+                    let start = g.cell_start[2 * first] as usize;
+                    let end = g.cell_start[2 * last + 2] as usize;
+                    self.scan_range::<P, AVX512>(g, px, py, pz, start, end, base, o, cs, support2, pad, pass);
+                }
             }
         }
         self.pad(pad);
         pass.pairs(self);
     }
 
-    /// Keep the candidates `b..b + count` (count ≤ L), one at a time without branches.
+    /// Scan the candidates `start..end`, all in one row of cells whose cell at dx = 0 is `base`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn scan_range<P: PairPass, const AVX512: bool>(
+        &mut self,
+        g: &CellGrid,
+        px: &[f32],
+        py: &[f32],
+        pz: &[f32],
+        start: usize,
+        end: usize,
+        base: u32,
+        o: [f32; 3],
+        cs: f32,
+        support2: f32,
+        pad: Pad,
+        pass: &mut P,
+    ) {
+        let cells = &g.cell[..];
+        let mut b = start;
+        while b < end {
+            if self.n > CAP - L {
+                self.pad(pad);
+                pass.pairs(self);
+                self.n = 0;
+            }
+            let count = (end - b).min(L);
+            #[cfg(target_arch = "x86_64")]
+            if AVX512 {
+                // SAFETY: only instantiated with AVX512 = true from functions compiled for
+                // and dispatched to CPUs with AVX-512; b + count ≤ the particle count.
+                unsafe { self.scan_avx512(px, py, pz, cells, b, count, base, o, cs, support2) };
+                b += count;
+                continue;
+            }
+            self.scan_scalar(px, py, pz, cells, b, count, base, o, cs, support2);
+            b += count;
+        }
+    }
+
+    /// Keep the candidates `b..b + count` (count ≤ L) of one row, one at a time without
+    /// branches. The x offset of candidate q is (base − cell[q])·cs, exact.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub fn scan_scalar(
@@ -94,13 +184,17 @@ impl Neighbours {
         px: &[f32],
         py: &[f32],
         pz: &[f32],
+        cells: &[u32],
         b: usize,
         count: usize,
+        base: u32,
         o: [f32; 3],
+        cs: f32,
         support2: f32,
     ) {
         for q in b..b + count {
-            let rx = o[0] - px[q];
+            let ox = (base as i32 - cells[q] as i32) as f32 * cs;
+            let rx = (o[0] + ox) - px[q];
             let ry = o[1] - py[q];
             let rz = o[2] - pz[q];
             let r2 = rx * rx + ry * ry + rz * rz;
@@ -118,16 +212,19 @@ impl Neighbours {
     /// compress-stores of the kept indices and distance vectors.
     #[cfg(target_arch = "x86_64")]
     #[allow(clippy::too_many_arguments)]
-    #[target_feature(enable = "avx512f,avx512bw,avx512vl")]
+    #[target_feature(enable = "avx512f,avx512bw,avx512vl,popcnt")]
     #[inline]
     unsafe fn scan_avx512(
         &mut self,
         px: &[f32],
         py: &[f32],
         pz: &[f32],
+        cells: &[u32],
         b: usize,
         count: usize,
+        base: u32,
         o: [f32; 3],
+        cs: f32,
         support2: f32,
     ) {
         use std::arch::x86_64::*;
@@ -136,7 +233,10 @@ impl Neighbours {
         let x = _mm512_maskz_loadu_ps(live, px.as_ptr().add(b));
         let y = _mm512_maskz_loadu_ps(live, py.as_ptr().add(b));
         let z = _mm512_maskz_loadu_ps(live, pz.as_ptr().add(b));
-        let rx = _mm512_sub_ps(_mm512_set1_ps(o[0]), x);
+        let cb = _mm512_maskz_loadu_epi32(live, cells.as_ptr().add(b) as *const i32);
+        let dcell = _mm512_cvtepi32_ps(_mm512_sub_epi32(_mm512_set1_epi32(base as i32), cb));
+        let ox = _mm512_add_ps(_mm512_set1_ps(o[0]), _mm512_mul_ps(dcell, _mm512_set1_ps(cs)));
+        let rx = _mm512_sub_ps(ox, x);
         let ry = _mm512_sub_ps(_mm512_set1_ps(o[1]), y);
         let rz = _mm512_sub_ps(_mm512_set1_ps(o[2]), z);
         let r2 = _mm512_fmadd_ps(rz, rz, _mm512_fmadd_ps(ry, ry, _mm512_mul_ps(rx, rx)));
@@ -170,3 +270,124 @@ impl Neighbours {
     }
 }
 
+
+#[cfg(test)]
+mod tests {
+    //! The row scan keeps exactly the brute-force neighbours, with the right distance vectors,
+    //! at every instruction level, for all-particle and fluid-only passes, in 2D and 3D.
+    use super::*;
+    use crate::particles::ParticleKind;
+    use crate::simd::{self, SimdLevel};
+    use crate::soa::Soa3;
+    use crate::Dim;
+    use std::collections::BTreeMap;
+
+    struct Collect<const FLUID: bool> {
+        found: BTreeMap<u32, [f32; 3]>,
+        pad: u32,
+    }
+
+    impl<const FLUID: bool> PairPass for Collect<FLUID> {
+        const FLUID_ONLY: bool = FLUID;
+        fn pairs(&mut self, nb: &Neighbours) {
+            for k in 0..nb.groups() * L {
+                if nb.idx[k] == self.pad && nb.rx[k] == 0.0 && nb.ry[k] == 0.0 && nb.rz[k] == 0.0 {
+                    continue;
+                }
+                assert!(self.found.insert(nb.idx[k], [nb.rx[k], nb.ry[k], nb.rz[k]]).is_none(), "{} kept twice", nb.idx[k]);
+            }
+        }
+    }
+
+    fn rng(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn run<const FLUID: bool, const AVX512: bool>(g: &CellGrid, pos: &Soa3<f64>, kind: &[ParticleKind], support: f64) -> usize {
+        let mut nb = Neighbours::new();
+        let mut checked = 0;
+        for a in (0..pos.len()).step_by(5) {
+            let mut pass = Collect::<FLUID> { found: BTreeMap::new(), pad: a as u32 };
+            nb.gather::<_, AVX512>(g, g.posc.get(a), g.cell[a], (support * support) as f32, Pad { index: a as u32, r: 0.0 }, &mut pass);
+            let x = pos.get(a);
+            for b in 0..pos.len() {
+                let y = pos.get(b);
+                let r = [x[0] - y[0], x[1] - y[1], x[2] - y[2]];
+                let d = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+                let wanted = b != a && (!FLUID || kind[b] == ParticleKind::Fluid);
+                match pass.found.get(&(b as u32)) {
+                    Some(rk) => {
+                        assert!(wanted && d < support * (1.0 + 1e-6), "{b} kept for {a} at {d} m (support {support})");
+                        for i in 0..3 {
+                            assert!((rk[i] as f64 - r[i]).abs() < 1e-8, "r_ab of {a}, {b}: {rk:?} vs {r:?}");
+                        }
+                        checked += 1;
+                    }
+                    None => assert!(!wanted || d > support * (1.0 - 1e-6), "{b} missed for {a} at {d} m (support {support})"),
+                }
+            }
+        }
+        checked
+    }
+
+    fn check(dim: Dim, cells_per_support: f64) {
+        let support = 0.026;
+        let cs = support / cells_per_support;
+        let (min, max) = ([5.0, -0.05, 0.0], [5.3, 0.1, 0.12]);
+        let mut state = 0x9e3779b97f4a7c15u64 ^ cells_per_support.to_bits();
+        let mut pos = Soa3::default();
+        let mut kind = Vec::new();
+        for i in 0..2500 {
+            let mut p = [0.0; 3];
+            for a in 0..3 {
+                p[a] = min[a] + rng(&mut state) * (max[a] - min[a]);
+            }
+            if i % 4 == 0 {
+                // On a cell border.
+                p[0] = min[0] + (rng(&mut state) * 0.3 / cs).floor() * cs;
+            }
+            if dim == Dim::Two {
+                p[1] = 0.0;
+            }
+            pos.push(p);
+            // Boundary particles in clusters, so that some cells are all fluid and some mixed.
+            kind.push(if p[2] < 0.03 || i % 7 == 0 { ParticleKind::Boundary } else { ParticleKind::Fluid });
+        }
+        let mut g = CellGrid::new(dim, min, max, cs, support);
+        let (perm, _) = g.sort(&pos, &kind, &vec![0; pos.len()]);
+        let perm = perm.to_vec();
+        let mut sorted = Soa3::default();
+        let sorted_kind: Vec<ParticleKind> = perm.iter().map(|&i| kind[i as usize]).collect();
+        for &i in &perm {
+            sorted.push(pos.get(i as usize));
+        }
+        g.finish(&sorted);
+        let n0 = run::<false, false>(&g, &sorted, &sorted_kind, support);
+        let n1 = run::<true, false>(&g, &sorted, &sorted_kind, support);
+        assert!(n0 > 5000 && n1 > 2000, "too few pairs checked: {n0}, {n1}");
+        #[cfg(target_arch = "x86_64")]
+        if simd::level() == SimdLevel::Avx512 {
+            // SAFETY: the CPU has AVX-512 (detected).
+            #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,popcnt")]
+            unsafe fn both(g: &CellGrid, s: &Soa3<f64>, k: &[ParticleKind], support: f64) -> (usize, usize) {
+                (run::<false, true>(g, s, k, support), run::<true, true>(g, s, k, support))
+            }
+            assert_eq!(unsafe { both(&g, &sorted, &sorted_kind, support) }, (n0, n1));
+        }
+    }
+
+    #[test]
+    fn row_scan_keeps_exactly_the_neighbours_3d() {
+        check(Dim::Three, 2.0);
+        check(Dim::Three, 1.0);
+    }
+
+    #[test]
+    fn row_scan_keeps_exactly_the_neighbours_2d() {
+        check(Dim::Two, 2.0);
+        check(Dim::Two, 1.0);
+    }
+}

@@ -101,7 +101,7 @@ pub struct Params {
     pub gravity: [f64; 3],
     /// η² = 0.01h², m².
     pub eta2: f64,
-    /// Neighbour cell size 2h, m.
+    /// Neighbour cell size 2h, m (see `neighbours.rs` for why not smaller).
     pub cell_size: f64,
     pub dt_min: f64,
     /// h/c0, s.

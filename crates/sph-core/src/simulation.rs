@@ -139,7 +139,7 @@ impl Simulation {
             }
         }
         let n = particles.len();
-        let grid = CellGrid::new(params.dim, s.domain_min, s.domain_max, params.cell_size);
+        let grid = CellGrid::new(params.dim, s.domain_min, s.domain_max, params.cell_size, 2.0 * params.h);
         let verlet = VerletState::new(&particles);
         let stats = Stats {
             initial_fluid: particles.count(ParticleKind::Fluid) as u64,

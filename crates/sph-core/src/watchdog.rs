@@ -78,7 +78,7 @@ impl Limits {
             domain_max: s.domain_max,
             rho_min: s.rho_min as f32,
             rho_max: s.rho_max as f32,
-            max_step_displacement2: (0.9 * p.cell_size).powi(2),
+            max_step_displacement2: (0.9 * 2.0 * p.h).powi(2), // 0.9 of the kernel support
             two_d: p.dim == Dim::Two,
         }
     }

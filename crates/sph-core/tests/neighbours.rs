@@ -17,9 +17,10 @@ impl Rng {
     }
 }
 
-fn check(dim: Dim, seed: u64, x0: f64) {
+/// `cells_per_support`: 1 for cells of 2h, 2 for cells of h (the solver's).
+fn check(dim: Dim, seed: u64, x0: f64, cells_per_support: f64) {
     let h = 0.013;
-    let cs = 2.0 * h;
+    let cs = 2.0 * h / cells_per_support;
     let min = [x0 - 0.1, -0.05, 0.0];
     let max = [x0 + 0.2, 0.15, 0.17];
     let mut rng = Rng(seed);
@@ -44,7 +45,7 @@ fn check(dim: Dim, seed: u64, x0: f64) {
         pos.push(p);
     }
     let kinds: Vec<ParticleKind> = (0..pos.len()).map(|i| if i % 5 == 0 { ParticleKind::Boundary } else { ParticleKind::Fluid }).collect();
-    let mut grid = CellGrid::new(dim, min, max, cs);
+    let mut grid = CellGrid::new(dim, min, max, cs, 2.0 * h);
     let flags = vec![0u8; pos.len()];
     let (perm, kept) = grid.sort(&pos, &kinds, &flags);
     assert_eq!(kept, pos.len());
@@ -97,19 +98,21 @@ fn check(dim: Dim, seed: u64, x0: f64) {
 
 #[test]
 fn grid_finds_exactly_the_brute_force_neighbours_3d() {
-    check(Dim::Three, 0x9e3779b97f4a7c15, 0.0);
+    check(Dim::Three, 0x9e3779b97f4a7c15, 0.0, 1.0);
+    check(Dim::Three, 0x9e3779b97f4a7c15, 0.0, 2.0);
 }
 
 #[test]
 fn grid_finds_exactly_the_brute_force_neighbours_2d() {
-    check(Dim::Two, 0x2545f4914f6cdd1d, 0.0);
+    check(Dim::Two, 0x2545f4914f6cdd1d, 0.0, 1.0);
+    check(Dim::Two, 0x2545f4914f6cdd1d, 0.0, 2.0);
 }
 
 /// At the far end of a 30 m flume the cell-relative f32 distances keep their 10 nm precision
 /// (global f32 coordinates would be quantised to 1.9 µm there).
 #[test]
 fn pair_distances_stay_precise_30_m_from_the_origin() {
-    check(Dim::Three, 0x51f15e5ba5e0b3c1, 30.0);
+    check(Dim::Three, 0x51f15e5ba5e0b3c1, 30.0, 2.0);
 }
 
 #[test]
@@ -122,7 +125,7 @@ fn sort_sends_flagged_particles_to_the_removal_bin() {
     flags[3] = 1;
     flags[50] = 2;
     let kinds = vec![ParticleKind::Fluid; 100];
-    let mut grid = CellGrid::new(Dim::Two, [0.0; 3], [1.0, 0.0, 1.0], 0.05);
+    let mut grid = CellGrid::new(Dim::Two, [0.0; 3], [1.0, 0.0, 1.0], 0.05, 0.05);
     let (perm, kept) = grid.sort(&pos, &kinds, &flags);
     assert_eq!(kept, 98);
     assert_eq!(&perm[98..], &[3, 50]);

@@ -171,7 +171,9 @@ pub fn compute(level: SimdLevel, c: &MdbcConstants, inp: &MdbcInput, out: &mut M
 /// Whether any cell among `cell` and its neighbours holds fluid.
 #[inline]
 fn fluid_near(g: &CellGrid, cell: u32) -> bool {
-    g.neighbour_cells(cell).as_slice().iter().any(|&(start, fluid_end, _, _)| fluid_end > start)
+    let mut any = false;
+    g.for_each_neighbour_cell(cell, |r, fluid_end, _| any |= fluid_end > r.start);
+    any
 }
 
 /// Sums over the fluid around a ghost node.
@@ -256,7 +258,7 @@ impl PairPass for GhostPass<'_, '_> {
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma")]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,popcnt")]
 unsafe fn ghost_sums_avx512(c: &MdbcConstants, inp: &MdbcInput, b: usize, nb: &mut Neighbours) -> GhostSums {
     ghost_sums::<true>(c, inp, b, nb)
 }
