@@ -1,0 +1,52 @@
+//! The interaction pass alone — per-particle fields (EOS), the neighbour scan and the fused pair
+//! terms (continuity, density diffusion, pressure, viscosity) — on a flowing state of
+//! `cases/dambreak-3d.toml` at dp = 0.015 m (≈ 40k particles, the DualSPHysics reference
+//! resolution) and dp = 0.007 m (≈ 300k), on 1 and 2 threads.
+//!
+//! `cargo bench --bench pair` (add `-- --quick` for a short run). Throughput is reported in
+//! particle-interactions per second ("elements"); a symplectic step runs two passes.
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use debris_sph::case::Case;
+use sph_core::interaction::{self, InteractionInput, Rates, StageFields};
+use std::path::Path;
+use std::time::Duration;
+
+fn pair(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/dambreak-3d.toml");
+    let mut group = c.benchmark_group("dambreak-3d interaction pass");
+    group.sample_size(10).measurement_time(Duration::from_secs(10)).warm_up_time(Duration::from_secs(2));
+    for dp in [0.015, 0.007] {
+        let mut case = Case::from_path(&path).unwrap();
+        case.set_dp(dp, "bench").unwrap();
+        let mut sim = case.build().unwrap().simulation;
+        // Start from a flowing state, not the rest state.
+        for _ in 0..20 {
+            sim.step().unwrap();
+        }
+        sim.refresh().unwrap();
+        let p = sim.particles();
+        let conditions: Vec<_> = sim.objects().iter().map(|o| o.boundary).collect();
+        let (grid, eos, pc) = (sim.grid(), sim.eos(), sim.pair_constants());
+        let n = p.len() as u64;
+        group.throughput(Throughput::Elements(n));
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let mut fields = StageFields::default();
+            let mut rates = Rates::default();
+            group.bench_function(format!("dp={dp} ({n} particles), {threads} thread(s)"), |b| {
+                b.iter(|| {
+                    pool.install(|| {
+                        fields.compute(eos, p, &conditions, None);
+                        let inp = InteractionInput { grid, kind: &p.kind, vel: &p.vel, rho: &p.rho, fields: &fields };
+                        interaction::compute(pc, &inp, &mut rates);
+                    })
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, pair);
+criterion_main!(benches);
