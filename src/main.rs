@@ -18,16 +18,25 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a case to its t_end and write <out>/<name>.h5 (+ .xdmf for ParaView).
+    /// Run a case to its t_end and write <out>/<name>.h5 (+ .xdmf for ParaView), with a
+    /// checkpoint at every output interval and on SIGINT/SIGTERM; or --resume an interrupted run.
     Run {
+        /// Case file (TOML), e.g. cases/dambreak-3d.toml.
+        #[arg(required_unless_present = "resume")]
+        case: Option<PathBuf>,
         #[command(flatten)]
-        case: CaseArgs,
+        set: Overrides,
         /// Output folder [default: out/<case name>].
         #[arg(long)]
         out: Option<PathBuf>,
         /// Do not write particle snapshots (gauges and statistics only).
         #[arg(long)]
         no_snapshots: bool,
+        /// Continue the interrupted run in this output folder from its checkpoint (same case,
+        /// same output file; on the same thread count the results equal an uninterrupted run's bit
+        /// for bit).
+        #[arg(long, value_name = "RUN_DIR", conflicts_with_all = ["case", "dp", "t_end", "out", "no_snapshots"])]
+        resume: Option<PathBuf>,
     },
     /// Print particle counts, h, c0, the first dt, memory and an estimated run time, without running.
     Info {
@@ -84,6 +93,19 @@ enum Study {
 struct CaseArgs {
     /// Case file (TOML), e.g. cases/dambreak-3d.toml.
     case: PathBuf,
+    #[command(flatten)]
+    set: Overrides,
+}
+
+impl CaseArgs {
+    fn load(&self) -> Result<Case> {
+        self.set.load(&self.case)
+    }
+}
+
+/// What the command line sets on a case.
+#[derive(Args)]
+struct Overrides {
     /// Override the particle spacing dp, m.
     #[arg(long)]
     dp: Option<f64>,
@@ -95,13 +117,18 @@ struct CaseArgs {
     threads: Option<usize>,
 }
 
-impl CaseArgs {
-    fn load(&self) -> Result<Case> {
+impl Overrides {
+    fn set_threads(&self) -> Result<()> {
         if let Some(n) = self.threads {
             anyhow::ensure!(n > 0, "--threads must be at least 1");
             rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("cannot set up the thread pool")?;
         }
-        let mut case = Case::from_path(&self.case)?;
+        Ok(())
+    }
+
+    fn load(&self, path: &std::path::Path) -> Result<Case> {
+        self.set_threads()?;
+        let mut case = Case::from_path(path)?;
         if let Some(dp) = self.dp {
             case.set_dp(dp, "--dp")?;
         }
@@ -115,7 +142,11 @@ impl CaseArgs {
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { case, out, no_snapshots } => cmd_run(&case, out, no_snapshots),
+        Command::Run { resume: Some(dir), set, .. } => cmd_resume(&dir, &set),
+        Command::Run { case, set, out, no_snapshots, .. } => {
+            let case = CaseArgs { case: case.expect("clap requires a case without --resume"), set };
+            cmd_run(&case, out, no_snapshots)
+        }
         Command::Info { case } => cmd_info(&case),
         Command::Report { run, out } => cmd_report(&run, out),
         Command::Study(Study::Positions { case, structure, out }) => cmd_study_positions(&case, &structure, out),
@@ -127,10 +158,24 @@ fn main() {
     }
 }
 
-fn cmd_run(args: &CaseArgs, out: Option<PathBuf>, no_snapshots: bool) -> Result<()> {
-    let case = args.load()?;
-    let out_dir = out.unwrap_or_else(|| run::default_out_dir(&case));
-    let t_end = case.file.time.t_end;
+/// Set by SIGINT and SIGTERM: the run loop stops at the end of the step, flushes its file and
+/// writes a checkpoint.
+static SIGNALLED: std::sync::atomic::AtomicI32 = std::sync::atomic::AtomicI32::new(0);
+
+extern "C" fn on_signal(sig: libc::c_int) {
+    SIGNALLED.store(sig, std::sync::atomic::Ordering::SeqCst);
+}
+
+fn catch_signals() {
+    // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
+    unsafe {
+        libc::signal(libc::SIGINT, on_signal as *const () as libc::sighandler_t);
+        libc::signal(libc::SIGTERM, on_signal as *const () as libc::sighandler_t);
+    }
+}
+
+/// A progress bar on stderr, and the callback that drives it and stops on a signal.
+fn progress_bar(t_end: f64) -> (ProgressBar, impl FnMut(&Progress) -> run::Control) {
     let bar = ProgressBar::new((t_end * 1e6).round() as u64);
     bar.set_style(
         ProgressStyle::with_template("{spinner} [{bar:30}] {percent:>3}% {msg}  ETA {eta}")
@@ -139,20 +184,55 @@ fn cmd_run(args: &CaseArgs, out: Option<PathBuf>, no_snapshots: bool) -> Result<
     );
     let mut last = (Instant::now(), 0u64);
     let mut rate = 0.0;
-    let mut on_progress = |p: &Progress| {
+    let b = bar.clone();
+    let on_progress = move |p: &Progress| {
         let now = Instant::now();
         let dt = now.duration_since(last.0).as_secs_f64();
         if dt >= 0.5 {
             rate = (p.steps - last.1) as f64 / dt;
             last = (now, p.steps);
         }
-        bar.set_position((p.time * 1e6).round() as u64);
-        bar.set_message(format!("t = {:.4}/{:.4} s  {} steps  {:.0} steps/s  {} particles", p.time, p.t_end, p.steps, rate, p.particles));
-        run::Control::Continue
+        b.set_position((p.time * 1e6).round() as u64);
+        b.set_message(format!("t = {:.4}/{:.4} s  {} steps  {:.0} steps/s  {} particles", p.time, p.t_end, p.steps, rate, p.particles));
+        match SIGNALLED.load(std::sync::atomic::Ordering::SeqCst) {
+            0 => run::Control::Continue,
+            libc::SIGINT => run::Control::Stop("SIGINT".into()),
+            sig => run::Control::Stop(format!("signal {sig}")),
+        }
     };
+    (bar, on_progress)
+}
+
+fn cmd_run(args: &CaseArgs, out: Option<PathBuf>, no_snapshots: bool) -> Result<()> {
+    let case = args.load()?;
+    let out_dir = out.unwrap_or_else(|| run::default_out_dir(&case));
+    catch_signals();
+    let (bar, mut on_progress) = progress_bar(case.file.time.t_end);
     eprintln!("debris-sph: running {} ({} threads) → {}", case.origin, rayon::current_num_threads(), out_dir.display());
     let result = run::run(&case, &RunOptions { out_dir, snapshots: !no_snapshots }, &mut on_progress);
     bar.finish_and_clear();
+    report_result(result, &case.origin)
+}
+
+fn cmd_resume(dir: &std::path::Path, set: &Overrides) -> Result<()> {
+    set.set_threads()?;
+    catch_signals();
+    eprintln!("debris-sph: resuming the run in {} ({} threads)", dir.display(), rayon::current_num_threads());
+    // The bar's length is set once the checkpoint tells t_end; until then it counts from 0.
+    let (bar, mut on_progress) = progress_bar(0.0);
+    let b = bar.clone();
+    let mut with_length = |p: &Progress| {
+        if b.length() != Some((p.t_end * 1e6).round() as u64) {
+            b.set_length((p.t_end * 1e6).round() as u64);
+        }
+        on_progress(p)
+    };
+    let result = run::resume(dir, &mut with_length);
+    bar.finish_and_clear();
+    report_result(result, &dir.display().to_string())
+}
+
+fn report_result(result: std::result::Result<RunSummary, run::RunFailure>, what: &str) -> Result<()> {
     match result {
         Ok(summary) => {
             print_summary(&summary);
@@ -162,7 +242,13 @@ fn cmd_run(args: &CaseArgs, out: Option<PathBuf>, no_snapshots: bool) -> Result<
             if let Some(s) = &failure.summary {
                 print_summary(s);
             }
-            Err(anyhow::Error::new(failure).context(format!("the run of {} stopped", case.origin)))
+            if let (run::RunError::Interrupted { .. }, Some(s)) = (&failure.error, &failure.summary) {
+                if s.bodies.is_empty() {
+                    let dir = s.output.parent().map_or_else(|| ".".into(), |d| d.display().to_string());
+                    eprintln!("debris-sph: checkpoint written; continue with: debris-sph run --resume {dir}");
+                }
+            }
+            Err(anyhow::Error::new(failure).context(format!("the run of {what} stopped")))
         }
     }
 }

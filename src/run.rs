@@ -1,10 +1,11 @@
-//! The run loop shared by the CLI (and later Python): build the case, step to t_end, sample the
-//! gauges and write snapshots at their intervals, and report progress. A run that fails still
-//! leaves a readable file: the last flush holds everything up to the last snapshot, and the
-//! `status` attribute says why it stopped.
+//! The run loop shared by the CLI and Python: build the case, step to t_end, sample the gauges
+//! and write snapshots at their intervals, and report progress. A run that fails still leaves a
+//! readable file: the last flush holds everything up to the last snapshot, and the `status`
+//! attribute says why it stopped. At every output interval, and when interrupted, a run writes a
+//! checkpoint that [`resume`] continues from (`output/checkpoint.rs`).
 
 use crate::case::{BuiltCase, Case, CaseError, GaugeDef, GaugeKind};
-use crate::output::{GaugeValues, OutputError, RunWriter};
+use crate::output::{checkpoint_path, Checkpoint, GaugeValues, LoopState, OutputError, RunWriter};
 pub use crate::output::RUN_FORMAT_VERSION;
 use sph_core::measure::gauges::point_values;
 use sph_core::{SimError, Simulation};
@@ -24,6 +25,11 @@ pub enum RunError {
     /// The progress callback asked to stop (Ctrl-C in Python, for instance).
     #[error("interrupted at t = {time:.6} s: {reason}")]
     Interrupted { time: f64, reason: String },
+    #[error("cannot resume the run in {dir}: {reason}")]
+    Resume { dir: PathBuf, reason: String },
+    /// An interrupted run whose checkpoint could not be written.
+    #[error("{0}; and its checkpoint could not be written: {1}")]
+    Checkpoint(Box<RunError>, String),
 }
 
 /// What the progress callback tells the run loop.
@@ -182,29 +188,54 @@ pub fn run_built(
     progress: &mut dyn FnMut(&Progress) -> Control,
 ) -> Result<RunSummary, RunFailure> {
     let writer = RunWriter::create(&opts.out_dir, case, &built).map_err(|e| RunFailure { error: e.into(), summary: None })?;
-    let mut state = Loop {
-        writer,
-        built,
-        case_name: case.file.name.clone(),
-        start: Instant::now(),
-        cpu0: cpu_time_s(),
-        particles_initial: 0,
+    let cursor = Cursor { next_gauge: built.gauge_interval, next_out: built.output_interval, last_out: 0.0 };
+    let state = Loop::new(case, built, writer, opts, cursor, (0.0, 0.0)).map_err(|error| RunFailure { error, summary: None })?;
+    state.finish(opts, progress, true)
+}
+
+/// Continue the run in `dir` from its checkpoint (`<dir>/<name>.checkpoint.h5`, written at every
+/// output interval and when a run is interrupted): the case as it was run, the same output file
+/// (what it got after the checkpoint is dropped), and, on the same thread count, bit for bit the
+/// results an uninterrupted run gives.
+pub fn resume(dir: &Path, progress: &mut dyn FnMut(&Progress) -> Control) -> Result<RunSummary, RunFailure> {
+    let fail = |error: RunError| RunFailure { error, summary: None };
+    let no = |reason: String| fail(RunError::Resume { dir: dir.to_path_buf(), reason });
+    let entries = std::fs::read_dir(dir).map_err(|e| no(e.to_string()))?;
+    let mut found: Vec<PathBuf> =
+        entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.to_string_lossy().ends_with(".checkpoint.h5")).collect();
+    found.sort();
+    let path = match found.as_slice() {
+        [one] => one.clone(),
+        [] => return Err(no("it holds no checkpoint (*.checkpoint.h5): runs write one at every output interval and when interrupted; runs with floating bodies write none".into())),
+        many => return Err(no(format!("it holds several checkpoints: {many:?}"))),
     };
-    state.particles_initial = state.built.simulation.particles().len();
-    match state.run(opts, progress) {
-        Ok(()) => {
-            let timing = state.timing();
-            state.writer.flush(&state.built.simulation, &timing, "finished").map_err(|e| state.fail(e.into()))?;
-            Ok(state.summary())
-        }
-        Err(error) => {
-            let status = format!("failed: {error}");
-            let timing = state.timing();
-            // The error is reported either way; a failing flush must not hide it.
-            let _ = state.writer.flush(&state.built.simulation, &timing, &status);
-            Err(state.fail(error))
-        }
-    }
+    let ck = Checkpoint::read(&path).map_err(|e| fail(e.into()))?;
+    let case = Case::from_text_in(&ck.case_toml, &ck.case_origin, ck.case_dir.clone()).map_err(|e| fail(e.into()))?;
+    let mut built = case.build().map_err(|e| fail(e.into()))?;
+    let removed = ck.sim.removed_log.len();
+    built.simulation.restore(ck.sim).map_err(|e| fail(e.into()))?;
+    let r = &ck.run;
+    let writer = RunWriter::reopen(dir, &case, &built, r.gauge_rows as usize, r.snapshots as usize, removed).map_err(|e| fail(e.into()))?;
+    let opts = RunOptions { out_dir: dir.to_path_buf(), snapshots: r.snapshots_on };
+    let cursor = Cursor { next_gauge: r.next_gauge, next_out: r.next_out, last_out: r.last_out };
+    let state = Loop::new(&case, built, writer, &opts, cursor, (r.wall_s, r.cpu_s)).map_err(fail)?;
+    state.finish(&opts, progress, false)
+}
+
+/// The next gauge sample and output times and the time of the last output, s.
+#[derive(Clone, Copy, Debug)]
+struct Cursor {
+    next_gauge: f64,
+    next_out: f64,
+    last_out: f64,
+}
+
+/// Where checkpoints go and the case text they carry.
+struct CheckpointTarget {
+    path: PathBuf,
+    case_toml: String,
+    case_origin: String,
+    case_dir: Option<PathBuf>,
 }
 
 struct Loop {
@@ -213,38 +244,98 @@ struct Loop {
     case_name: String,
     start: Instant,
     cpu0: f64,
+    /// Wall and CPU time before a resume, s.
+    before: (f64, f64),
     particles_initial: usize,
+    cursor: Cursor,
+    snapshots_on: bool,
+    /// None for runs with floating bodies (not covered by checkpoints).
+    checkpoint: Option<CheckpointTarget>,
 }
 
 impl Loop {
-    fn run(&mut self, opts: &RunOptions, progress: &mut dyn FnMut(&Progress) -> Control) -> Result<(), RunError> {
+    fn new(case: &Case, built: BuiltCase, writer: RunWriter, opts: &RunOptions, cursor: Cursor, before: (f64, f64)) -> Result<Loop, RunError> {
+        let has_bodies = built.simulation.body_dynamics().is_some();
+        let checkpoint = if has_bodies {
+            None
+        } else {
+            Some(CheckpointTarget {
+                path: checkpoint_path(&opts.out_dir, &case.file.name),
+                case_toml: case.to_toml()?,
+                case_origin: case.origin.clone(),
+                case_dir: case.base_dir().map(Path::to_path_buf),
+            })
+        };
+        Ok(Loop {
+            particles_initial: built.simulation.particles().len(),
+            writer,
+            built,
+            case_name: case.file.name.clone(),
+            start: Instant::now(),
+            cpu0: cpu_time_s(),
+            before,
+            cursor,
+            snapshots_on: opts.snapshots,
+            checkpoint,
+        })
+    }
+
+    /// Run to t_end (`fresh`: from the start, with the initial sample and snapshot), then
+    /// flush, and on an interruption write a checkpoint.
+    fn finish(mut self, opts: &RunOptions, progress: &mut dyn FnMut(&Progress) -> Control, fresh: bool) -> Result<RunSummary, RunFailure> {
+        match self.run(opts, progress, fresh) {
+            Ok(()) => {
+                let timing = self.timing();
+                self.writer.flush(&self.built.simulation, &timing, "finished").map_err(|e| self.fail(e.into()))?;
+                if let Some(c) = &self.checkpoint {
+                    // A finished run has nothing to resume.
+                    let _ = std::fs::remove_file(&c.path);
+                }
+                Ok(self.summary())
+            }
+            Err(error) => {
+                let status = format!("failed: {error}");
+                let timing = self.timing();
+                // The error is reported either way; a failing flush must not hide it.
+                let flushed = self.writer.flush(&self.built.simulation, &timing, &status).is_ok();
+                if flushed && matches!(error, RunError::Interrupted { .. }) {
+                    if let Err(e) = self.save_checkpoint() {
+                        return Err(self.fail(RunError::Checkpoint(Box::new(error), e.to_string())));
+                    }
+                }
+                Err(self.fail(error))
+            }
+        }
+    }
+
+    fn run(&mut self, opts: &RunOptions, progress: &mut dyn FnMut(&Progress) -> Control, fresh: bool) -> Result<(), RunError> {
         let (t_end, out_dt, gauge_dt) = (self.built.t_end, self.built.output_interval, self.built.gauge_interval);
         self.built.simulation.refresh()?;
-        self.sample();
-        if opts.snapshots {
-            self.writer.snapshot(&self.built.simulation)?;
+        if fresh {
+            self.sample();
+            if opts.snapshots {
+                self.writer.snapshot(&self.built.simulation)?;
+            }
+            self.writer.flush(&self.built.simulation, &self.timing(), "running")?;
         }
-        self.writer.flush(&self.built.simulation, &self.timing(), "running")?;
-        let mut next_gauge = gauge_dt;
-        let mut next_out = out_dt;
-        let mut last_out = 0.0;
         // Stop within half a step of t_end rather than take a sliver of a step.
         while self.built.simulation.time() < t_end - 1e-12 * t_end {
             let report = self.built.simulation.step()?;
             let t = self.built.simulation.time();
-            if t >= next_gauge {
+            if t >= self.cursor.next_gauge {
                 self.built.simulation.refresh()?;
                 self.sample();
-                next_gauge = next_after(t, gauge_dt);
+                self.cursor.next_gauge = next_after(t, gauge_dt);
             }
-            if t >= next_out {
+            if t >= self.cursor.next_out {
                 self.built.simulation.refresh()?;
                 if opts.snapshots {
                     self.writer.snapshot(&self.built.simulation)?;
                 }
                 self.writer.flush(&self.built.simulation, &self.timing(), "running")?;
-                next_out = next_after(t, out_dt);
-                last_out = t;
+                self.cursor.next_out = next_after(t, out_dt);
+                self.cursor.last_out = t;
+                self.save_checkpoint()?;
             }
             let s = &self.built.simulation;
             let control = progress(&Progress {
@@ -253,7 +344,7 @@ impl Loop {
                 steps: s.stats().steps,
                 particles: s.particles().len(),
                 dt: report.dt,
-                wall_s: self.start.elapsed().as_secs_f64(),
+                wall_s: self.start.elapsed().as_secs_f64() + self.before.0,
             });
             if let Control::Stop(reason) = control {
                 self.built.simulation.refresh()?;
@@ -261,13 +352,39 @@ impl Loop {
             }
         }
         let t = self.built.simulation.time();
-        if t > last_out {
+        if t > self.cursor.last_out {
             self.built.simulation.refresh()?;
             self.sample();
             if opts.snapshots {
                 self.writer.snapshot(&self.built.simulation)?;
             }
         }
+        Ok(())
+    }
+
+    /// Write the checkpoint of the current (flushed) state, if this run has checkpoints.
+    fn save_checkpoint(&mut self) -> Result<(), RunError> {
+        let Some(target) = &self.checkpoint else { return Ok(()) };
+        let timing = self.timing();
+        let (gauge_rows, snapshots) = self.writer.written();
+        let ck = Checkpoint {
+            sim: self.built.simulation.state()?,
+            case_toml: target.case_toml.clone(),
+            case_origin: target.case_origin.clone(),
+            case_dir: target.case_dir.clone(),
+            run: LoopState {
+                next_gauge: self.cursor.next_gauge,
+                next_out: self.cursor.next_out,
+                last_out: self.cursor.last_out,
+                gauge_rows: gauge_rows as u64,
+                snapshots: snapshots as u64,
+                snapshots_on: self.snapshots_on,
+                wall_s: timing.wall_s,
+                cpu_s: timing.cpu_s,
+                threads: timing.threads as u64,
+            },
+        };
+        ck.write(&target.path)?;
         Ok(())
     }
 
@@ -278,8 +395,8 @@ impl Loop {
 
     fn timing(&self) -> RunTiming {
         RunTiming {
-            wall_s: self.start.elapsed().as_secs_f64(),
-            cpu_s: cpu_time_s() - self.cpu0,
+            wall_s: self.start.elapsed().as_secs_f64() + self.before.0,
+            cpu_s: cpu_time_s() - self.cpu0 + self.before.1,
             threads: rayon::current_num_threads(),
         }
     }

@@ -104,8 +104,88 @@ impl RunWriter {
         Ok(writer)
     }
 
+    /// Reopen the run file in `dir` of an interrupted run of `case` to continue it from a
+    /// checkpoint that had `gauge_rows` gauge rows, `snapshots` snapshots and `removed` removed
+    /// particles written: whatever the run wrote after the checkpoint is dropped.
+    pub fn reopen(dir: &Path, case: &Case, built: &BuiltCase, gauge_rows: usize, snapshots: usize, removed: usize) -> Result<RunWriter, OutputError> {
+        let path = dir.join(format!("{}.h5", case.file.name));
+        let xdmf_path = dir.join(format!("{}.xdmf", case.file.name));
+        let e = |source| OutputError::Hdf5 { path: path.clone(), source };
+        let file = File::open_rw(&path).map_err(e)?;
+        let (gauge_time, series, removed_sets, entries) = Self::truncate(&file, built, gauge_rows, snapshots, removed).map_err(e)?;
+        let bodies = BodySets::create(&file, &built.simulation).map_err(e)?;
+        let h5_name = path.file_name().unwrap().to_string_lossy().to_string();
+        xdmf::write(&xdmf_path, &h5_name, &entries).map_err(|source| OutputError::Io { path: xdmf_path.clone(), source })?;
+        Ok(RunWriter {
+            path: path.clone(),
+            xdmf_path,
+            gauge_time,
+            series,
+            removed: removed_sets,
+            bodies,
+            file,
+            snapshots: entries,
+            gauge_time_buf: Vec::new(),
+            gauge_rows,
+            compress: hdf5::filters::deflate_available(),
+        })
+    }
+
+    #[allow(clippy::type_complexity)]
+    fn truncate(file: &File, built: &BuiltCase, rows: usize, snapshots: usize, removed: usize) -> hdf5::Result<(Dataset, Vec<GaugeSeries>, RemovedSets, Vec<SnapshotEntry>)> {
+        let cut = |ds: &Dataset, n: usize, width: usize| if width == 1 { ds.resize(n) } else { ds.resize((n, width)) };
+        let time = file.dataset("gauges/time")?;
+        cut(&time, rows, 1)?;
+        let mut series = Vec::new();
+        for def in &built.gauges {
+            let grp = file.group(&format!("gauges/{}/{}", gauge_group(&def.kind), def.name))?;
+            let mut datasets = Vec::new();
+            for (name, width, _) in columns(&def.kind) {
+                let ds = grp.dataset(name)?;
+                cut(&ds, rows, *width)?;
+                datasets.push((ds, *width));
+            }
+            let width = datasets.iter().map(|d| d.1).sum();
+            series.push(GaugeSeries { datasets, buffer: Vec::new(), width });
+        }
+        let rm = file.group("run/removed")?;
+        let open = |name: &str, width: usize| -> hdf5::Result<Dataset> {
+            let ds = rm.dataset(name)?;
+            cut(&ds, removed, width)?;
+            Ok(ds)
+        };
+        let removed_sets = RemovedSets {
+            id: open("id", 1)?,
+            time: open("time", 1)?,
+            position: open("position", 3)?,
+            density: open("density", 1)?,
+            reason: open("reason", 1)?,
+            written: removed,
+        };
+        let snaps = file.group("snapshots")?;
+        let mut entries = Vec::new();
+        for k in 0..snapshots {
+            let name = format!("/snapshots/{k:06}");
+            let g = file.group(&name)?;
+            let time: f64 = g.attr("time")?.read_scalar()?;
+            let count: u64 = g.attr("particles")?.read_scalar()?;
+            entries.push(SnapshotEntry { group: name, time, count: count as usize });
+        }
+        for name in snaps.member_names()? {
+            if name.parse::<usize>().map_or(true, |k| k >= snapshots) {
+                snaps.unlink(&name)?;
+            }
+        }
+        Ok((time, series, removed_sets, entries))
+    }
+
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// Gauge rows and snapshots written to the file so far (not counting buffered rows).
+    pub fn written(&self) -> (usize, usize) {
+        (self.gauge_rows, self.snapshots.len())
     }
 
     pub fn xdmf_path(&self) -> &Path {
@@ -183,10 +263,11 @@ impl RunWriter {
         set_str(&time, "unit", "s")?;
         let mut series = Vec::new();
         for def in &built.gauges {
-            let (sub, attrs): (&str, Vec<(&str, Vec<f64>)>) = match &def.kind {
-                GaugeKind::Depth(d) => ("depth", vec![("x", vec![d.x]), ("y", vec![d.y]), ("bottom", vec![d.bottom]), ("top", vec![d.top])]),
-                GaugeKind::Point { position, .. } => ("point", vec![("position", position.to_vec())]),
-                GaugeKind::Force { region, .. } => ("force", region.map_or(vec![], |(a, b)| vec![("min", a.to_vec()), ("max", b.to_vec())])),
+            let sub = gauge_group(&def.kind);
+            let attrs: Vec<(&str, Vec<f64>)> = match &def.kind {
+                GaugeKind::Depth(d) => vec![("x", vec![d.x]), ("y", vec![d.y]), ("bottom", vec![d.bottom]), ("top", vec![d.top])],
+                GaugeKind::Point { position, .. } => vec![("position", position.to_vec())],
+                GaugeKind::Force { region, .. } => region.map_or(vec![], |(a, b)| vec![("min", a.to_vec()), ("max", b.to_vec())]),
             };
             let parent = match gg.group(sub) {
                 Ok(g) => g,
@@ -361,6 +442,15 @@ impl RunWriter {
     }
 }
 
+/// The group under `/gauges` of a gauge kind.
+fn gauge_group(kind: &GaugeKind) -> &'static str {
+    match kind {
+        GaugeKind::Depth(_) => "depth",
+        GaugeKind::Point { .. } => "point",
+        GaugeKind::Force { .. } => "force",
+    }
+}
+
 fn vlu(s: &str) -> VarLenUnicode {
     VarLenUnicode::from_str(s).unwrap_or_else(|_| VarLenUnicode::from_str(&s.replace('\0', " ")).expect("no NUL left"))
 }
@@ -379,7 +469,7 @@ pub(super) fn set_f64(loc: &Location, name: &str, v: f64) -> hdf5::Result<()> {
     }
 }
 
-fn set_u64(loc: &Location, name: &str, v: u64) -> hdf5::Result<()> {
+pub(super) fn set_u64(loc: &Location, name: &str, v: u64) -> hdf5::Result<()> {
     match loc.attr(name) {
         Ok(a) => a.write_scalar(&v),
         Err(_) => loc.new_attr::<u64>().create(name)?.write_scalar(&v),

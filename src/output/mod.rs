@@ -1,7 +1,9 @@
 //! Run outputs: one HDF5 file per run (`docs/output-format.md`) and its XDMF sidecar for
 //! ParaView.
 mod bodies;
+mod checkpoint;
 mod hdf5_file;
 mod xdmf;
 
+pub use checkpoint::{checkpoint_path, Checkpoint, LoopState, CHECKPOINT_FORMAT_VERSION};
 pub use hdf5_file::{columns, GaugeValues, OutputError, RunTiming, RunWriter, RUN_FORMAT_VERSION};

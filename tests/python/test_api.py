@@ -177,3 +177,30 @@ def test_the_particles_of_a_case_come_back_as_numpy_arrays():
     assert list(kinds) == [info["fluid_particles"], info["boundary_particles"], info["floating_particles"]]
     box = p["position"][p["kind"] == 2]
     assert np.allclose(box.mean(axis=0), [0.4, 0.0, 0.025], atol=1e-9)
+
+
+def test_an_interrupted_run_resumes_to_the_same_bits(tmp_path):
+    full, cut = tmp_path / "full", tmp_path / "cut"
+    ds.run(TINY, threads=2, out=full, progress=False)
+
+    def interrupt(p):
+        if p["time"] > 0.03:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        ds.run(TINY, threads=2, out=cut, progress=interrupt, every=0.0)
+    assert (cut / "tiny-2d.checkpoint.h5").exists()
+    r = ds.resume(cut, threads=2)
+    assert r.status == "finished" and not (cut / "tiny-2d.checkpoint.h5").exists()
+    with h5py.File(full / "tiny-2d.h5") as a, h5py.File(cut / "tiny-2d.h5") as b:
+        assert a["run"].attrs["steps"] == b["run"].attrs["steps"]
+        assert sorted(a["snapshots"]) == sorted(b["snapshots"])
+        for k in a["snapshots"]:
+            for d in ("position", "velocity", "density", "id"):
+                assert np.array_equal(a["snapshots"][k][d][()], b["snapshots"][k][d][()]), (k, d)
+        assert np.array_equal(a["gauges/time"][()], b["gauges/time"][()])
+
+
+def test_resume_without_a_checkpoint_says_so(tmp_path):
+    with pytest.raises(ds.SimulationError, match="no checkpoint"):
+        ds.resume(tmp_path)

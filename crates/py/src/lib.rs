@@ -253,10 +253,34 @@ fn run_case<'py>(
     callback: Option<Py<PyAny>>,
     every: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let stop: Arc<Mutex<Option<String>>> = Arc::new(Mutex::new(None));
-    let (tx, rx) = mpsc::channel::<Msg>();
     let inner = case.inner.clone();
     let opts = RunOptions { out_dir: out, snapshots };
+    drive(py, threads, callback, every, move |on_progress| runner::run(&inner, &opts, on_progress))
+}
+
+/// Continue the interrupted run in `out` from its checkpoint (written at every output interval
+/// and when a run is interrupted); as [`run_case`] otherwise. On the same thread count the
+/// results equal an uninterrupted run's bit for bit.
+#[pyfunction(name = "resume")]
+#[pyo3(signature = (out, threads = None, callback = None, every = 0.2))]
+fn resume_run<'py>(py: Python<'py>, out: PathBuf, threads: Option<usize>, callback: Option<Py<PyAny>>, every: f64) -> PyResult<Bound<'py, PyDict>> {
+    drive(py, threads, callback, every, move |on_progress| runner::resume(&out, on_progress))
+}
+
+type Job = dyn FnOnce(&mut dyn FnMut(&Progress) -> Control) -> Result<RunSummary, runner::RunFailure> + Send;
+
+/// Run `job` on a thread of its own (with `threads` workers) while this thread waits with the
+/// GIL released, relays progress to `callback` and turns Ctrl-C into a clean stop.
+fn drive<'py>(
+    py: Python<'py>,
+    threads: Option<usize>,
+    callback: Option<Py<PyAny>>,
+    every: f64,
+    job: impl FnOnce(&mut dyn FnMut(&Progress) -> Control) -> Result<RunSummary, runner::RunFailure> + Send + 'static,
+) -> PyResult<Bound<'py, PyDict>> {
+    let job: Box<Job> = Box::new(job);
+    let stop: Arc<Mutex<Option<String>>> = Arc::new(Mutex::new(None));
+    let (tx, rx) = mpsc::channel::<Msg>();
     let every = every.max(0.0);
     let stop_flag = Arc::clone(&stop);
     let worker = std::thread::spawn(move || {
@@ -275,10 +299,10 @@ fn run_case<'py>(
         };
         let msg = match threads {
             Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
-                Ok(pool) => Msg::Done(pool.install(|| runner::run(&inner, &opts, &mut on_progress))),
+                Ok(pool) => Msg::Done(pool.install(|| job(&mut on_progress))),
                 Err(e) => Msg::Failed(format!("cannot start {n} threads: {e}")),
             },
-            None => Msg::Done(runner::run(&inner, &opts, &mut on_progress)),
+            None => Msg::Done(job(&mut on_progress)),
         };
         let _ = tx.send(msg);
     });
@@ -332,6 +356,7 @@ fn version() -> &'static str {
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeCase>()?;
     m.add_function(wrap_pyfunction!(run_case, m)?)?;
+    m.add_function(wrap_pyfunction!(resume_run, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
     m.add("CaseError", m.py().get_type::<CaseError>())?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;

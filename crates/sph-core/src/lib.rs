@@ -30,4 +30,4 @@ pub mod watchdog;
 pub use error::SimError;
 pub use params::{ArtificialViscosity, DensityDiffusion, Dim, Integrator, Params, Settings};
 pub use particles::{ParticleKind, Particles};
-pub use simulation::{ObjectInfo, Simulation, Stats};
+pub use simulation::{ObjectInfo, SimState, Simulation, Stats};

@@ -32,7 +32,7 @@ impl ParticleKind {
 }
 
 /// Persistent state of all particles, in the current (cell-sorted) order.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Particles {
     /// Stable identity, the index at creation.
     pub id: Vec<u32>,

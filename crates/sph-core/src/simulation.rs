@@ -47,6 +47,21 @@ impl Stats {
     }
 }
 
+/// What [`Simulation::state`] captures and [`Simulation::restore`] takes back.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimState {
+    /// In cell order.
+    pub particles: Particles,
+    /// s.
+    pub time: f64,
+    pub stats: Stats,
+    pub removed_log: Vec<RemovedParticle>,
+    /// The Verlet integrator's state at n−1 (empty for the symplectic one).
+    pub verlet_vel_m1: crate::soa::Soa3<f32>,
+    pub verlet_rho_m1: Vec<f32>,
+    pub verlet_since_euler: u32,
+}
+
 /// An object (fluid block, wall, obstacle) that `Particles::object` indexes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObjectInfo {
@@ -291,6 +306,68 @@ impl Simulation {
 
     pub fn body_dynamics_mut(&mut self) -> Option<&mut (dyn BodyDynamics + 'static)> {
         self.bodies.as_deref_mut()
+    }
+
+    /// The evolving state, for a checkpoint: everything a later step depends on that the case
+    /// does not give (refreshes the grid first, so the particles are in cell order). Fails with
+    /// floating bodies, whose body-dynamics state (rapier's contacts) is not captured.
+    pub fn state(&mut self) -> Result<SimState, SimError> {
+        if self.bodies.is_some() {
+            return Err(SimError::Setup("checkpoints do not cover floating bodies yet (the rapier world's contact state is not saved)".into()));
+        }
+        self.refresh()?;
+        let verlet = matches!(self.params.settings.integrator, Integrator::Verlet { .. });
+        Ok(SimState {
+            particles: self.particles.clone(),
+            time: self.time,
+            stats: self.stats.clone(),
+            removed_log: self.removed_log.clone(),
+            verlet_vel_m1: if verlet { self.verlet.vel_m1.clone() } else { Default::default() },
+            verlet_rho_m1: if verlet { self.verlet.rho_m1.clone() } else { Vec::new() },
+            verlet_since_euler: self.verlet.since_euler,
+        })
+    }
+
+    /// Continue from `state` (taken by [`Simulation::state`] of a simulation built from the same
+    /// case): the following steps are then bit for bit those the original would have taken, on
+    /// the same thread count and instruction level.
+    pub fn restore(&mut self, state: SimState) -> Result<(), SimError> {
+        if self.bodies.is_some() {
+            return Err(SimError::Setup("checkpoints do not cover floating bodies yet".into()));
+        }
+        let p = &state.particles;
+        let n = p.len();
+        let bad = |what: &str| Err(SimError::Setup(format!("the checkpoint does not fit this case: {what}")));
+        if [p.id.len(), p.kind.len(), p.object.len(), p.vel.len(), p.rho.len()].iter().any(|&l| l != n) {
+            return bad("its particle arrays differ in length");
+        }
+        let solid_now = self.particles.kind.iter().filter(|k| k.is_solid()).count();
+        if p.kind.iter().filter(|k| k.is_solid()).count() != solid_now {
+            return bad("it has a different number of boundary particles");
+        }
+        if let Some(i) = (0..n).find(|&i| p.object[i] as usize >= self.objects.len() || p.kind[i] != self.objects[p.object[i] as usize].kind) {
+            return bad(&format!("particle {} is a {:?} of object {}", p.id[i], p.kind[i], p.object[i]));
+        }
+        if let Some(i) = (0..n).find(|&i| p.kind[i].is_solid() != ((p.id[i] as usize) < self.rest.len())) {
+            return bad(&format!("particle {} has an id outside the range of its kind", p.id[i]));
+        }
+        let verlet = matches!(self.params.settings.integrator, Integrator::Verlet { .. });
+        if verlet && (state.verlet_vel_m1.len() != n || state.verlet_rho_m1.len() != n) {
+            return bad("it lacks the Verlet state at n−1");
+        }
+        self.particles = state.particles;
+        self.time = state.time;
+        self.stats = state.stats;
+        self.removed_log = state.removed_log;
+        if verlet {
+            self.verlet.vel_m1 = state.verlet_vel_m1;
+            self.verlet.rho_m1 = state.verlet_rho_m1;
+        }
+        self.verlet.since_euler = state.verlet_since_euler;
+        self.flags.clear();
+        self.flags.resize(n, 0);
+        self.stale = true;
+        self.place_moving(self.time)
     }
 
     /// Advance one time step.

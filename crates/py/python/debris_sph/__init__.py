@@ -13,8 +13,8 @@ cause) carrying the same message as the command line's.
 from ._native import CaseError, SimulationError, version as _rust_version
 from ._case import Case
 from ._result import Result, Snapshot, open
-from ._run import run
+from ._run import resume, run
 from ._ensemble import ensemble
 
 __version__ = _rust_version()
-__all__ = ["Case", "CaseError", "Result", "SimulationError", "Snapshot", "ensemble", "open", "run"]
+__all__ = ["Case", "CaseError", "Result", "SimulationError", "Snapshot", "ensemble", "open", "resume", "run"]

@@ -67,3 +67,23 @@ def run(
             bar.close()
     return Result(summary["output"], summary=summary)
 
+
+
+def resume(
+    out: "str | os.PathLike[str]",
+    threads: Optional[int] = None,
+    progress: Union[bool, Callable[[Progress], Any]] = True,
+    every: float = 0.2,
+) -> Result:
+    """Continue the interrupted run in the output folder `out` from its checkpoint and return its
+    :class:`Result`.
+
+    Every run writes ``<out>/<name>.checkpoint.h5`` at each output interval and when it is
+    interrupted (Ctrl-C, SIGTERM, an exception from the progress callback); runs with floating
+    bodies write none yet. The run continues in the same file; on the same thread count its
+    results equal an uninterrupted run's bit for bit. `threads`, `progress`, `every` as in
+    :func:`run`.
+    """
+    callback = progress if callable(progress) else None
+    summary = _native.resume(os.fspath(out), threads=threads, callback=callback, every=every)
+    return Result(summary["output"], summary=summary)

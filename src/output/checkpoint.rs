@@ -1,0 +1,240 @@
+//! Checkpoints: `<out>/<case name>.checkpoint.h5`, the state a run needs to continue bit for bit
+//! (`debris-sph run --resume OUT`): the simulation's evolving state (`sph_core::SimState`: the
+//! particles in cell order, time, counters, removed particles, the Verlet state at n−1), the case
+//! as run (every key, overrides applied) and where the run loop and its output file stood.
+//!
+//! Written at every output interval and when a run is interrupted (SIGINT, SIGTERM, a Python
+//! KeyboardInterrupt), into a temporary file renamed over the previous checkpoint, so that a
+//! kill at any moment leaves either the old or the new checkpoint whole, never a torn one.
+
+use super::hdf5_file::{set_f64, set_str, set_u64};
+use super::OutputError;
+use hdf5::types::VarLenUnicode;
+use hdf5::{File, Group, H5Type};
+use ndarray::{ArrayView1, ArrayView2};
+use sph_core::soa::Soa3;
+use sph_core::watchdog::{RemovalReason, RemovedParticle};
+use sph_core::{ParticleKind, Particles, SimState, Stats};
+use std::path::{Path, PathBuf};
+
+/// Version of the checkpoint layout (root attribute `format_version`).
+pub const CHECKPOINT_FORMAT_VERSION: u64 = 1;
+
+/// Where the run loop and its output file stood at the checkpoint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoopState {
+    /// Next gauge sample and output times, s; time of the last output, s.
+    pub next_gauge: f64,
+    pub next_out: f64,
+    pub last_out: f64,
+    /// Gauge rows and particle snapshots in the run file at the checkpoint.
+    pub gauge_rows: u64,
+    pub snapshots: u64,
+    /// Whether the run writes particle snapshots.
+    pub snapshots_on: bool,
+    /// Wall and CPU time spent so far, s.
+    pub wall_s: f64,
+    pub cpu_s: f64,
+    /// Worker threads of the run (bit-for-bit continuation needs the same count).
+    pub threads: u64,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Checkpoint {
+    pub sim: SimState,
+    /// The case as run, as TOML; where it came from; the folder its relative paths are read from.
+    pub case_toml: String,
+    pub case_origin: String,
+    pub case_dir: Option<PathBuf>,
+    pub run: LoopState,
+}
+
+/// The checkpoint of the run of case `name` in `dir`.
+pub fn checkpoint_path(dir: &Path, name: &str) -> PathBuf {
+    dir.join(format!("{name}.checkpoint.h5"))
+}
+
+impl Checkpoint {
+    /// Write to `path` atomically (a temporary file beside it, then a rename).
+    pub fn write(&self, path: &Path) -> Result<(), OutputError> {
+        let tmp = path.with_extension("h5.tmp");
+        let e = |source| OutputError::Hdf5 { path: tmp.clone(), source };
+        {
+            let f = File::create(&tmp).map_err(e)?;
+            self.write_into(&f).map_err(e)?;
+            f.flush().map_err(e)?;
+        }
+        std::fs::rename(&tmp, path).map_err(|source| OutputError::Io { path: path.to_path_buf(), source })
+    }
+
+    fn write_into(&self, f: &File) -> hdf5::Result<()> {
+        set_str(f, "format", "debris-sph checkpoint")?;
+        set_u64(f, "format_version", CHECKPOINT_FORMAT_VERSION)?;
+        set_str(f, "code_version", env!("CARGO_PKG_VERSION"))?;
+        set_str(f, "case_toml", &self.case_toml)?;
+        set_str(f, "case_origin", &self.case_origin)?;
+        set_str(f, "case_dir", &self.case_dir.as_ref().map_or(String::new(), |d| d.display().to_string()))?;
+        let s = &self.sim;
+        set_f64(f, "time", s.time)?;
+
+        let r = f.create_group("run")?;
+        let l = &self.run;
+        for (k, v) in [("next_gauge", l.next_gauge), ("next_out", l.next_out), ("last_out", l.last_out), ("wall_s", l.wall_s), ("cpu_s", l.cpu_s)] {
+            set_f64(&r, k, v)?;
+        }
+        for (k, v) in [("gauge_rows", l.gauge_rows), ("snapshots", l.snapshots), ("snapshots_on", l.snapshots_on as u64), ("threads", l.threads)] {
+            set_u64(&r, k, v)?;
+        }
+
+        let st = f.create_group("stats")?;
+        let t = &s.stats;
+        for (k, v) in [("steps", t.steps), ("dt_clamped", t.dt_clamped), ("particle_steps", t.particle_steps), ("initial_fluid", t.initial_fluid)] {
+            set_u64(&st, k, v)?;
+        }
+        for (i, v) in t.removed.iter().enumerate() {
+            set_u64(&st, &format!("removed_{}", i + 1), *v)?;
+        }
+        set_f64(&st, "dt_smallest", t.dt_smallest)?;
+        set_f64(&st, "dt_largest", t.dt_largest)?;
+        set_u64(&st, "verlet_since_euler", s.verlet_since_euler as u64)?;
+
+        let p = &s.particles;
+        let g = f.create_group("particles")?;
+        put(&g, "id", &p.id)?;
+        put(&g, "kind", &p.kind.iter().map(|&k| k as u8).collect::<Vec<_>>())?;
+        put(&g, "object", &p.object)?;
+        put3(&g, "position", &p.pos)?;
+        put3(&g, "velocity", &p.vel)?;
+        put(&g, "density", &p.rho)?;
+        put3(&g, "verlet_velocity_m1", &s.verlet_vel_m1)?;
+        put(&g, "verlet_density_m1", &s.verlet_rho_m1)?;
+
+        let rm = f.create_group("removed")?;
+        let log = &s.removed_log;
+        put(&rm, "id", &log.iter().map(|x| x.id).collect::<Vec<_>>())?;
+        put(&rm, "object", &log.iter().map(|x| x.object).collect::<Vec<_>>())?;
+        put(&rm, "time", &log.iter().map(|x| x.time).collect::<Vec<_>>())?;
+        put(&rm, "position", &log.iter().flat_map(|x| x.pos).collect::<Vec<_>>())?;
+        put(&rm, "density", &log.iter().map(|x| x.rho).collect::<Vec<_>>())?;
+        put(&rm, "reason", &log.iter().map(|x| x.reason as u8).collect::<Vec<_>>())?;
+        Ok(())
+    }
+
+    /// Read a checkpoint written by [`Checkpoint::write`].
+    pub fn read(path: &Path) -> Result<Checkpoint, OutputError> {
+        let f = File::open(path).map_err(|source| OutputError::Hdf5 { path: path.to_path_buf(), source })?;
+        Self::read_from(&f).map_err(|source| OutputError::Hdf5 { path: path.to_path_buf(), source })
+    }
+
+    fn read_from(f: &File) -> hdf5::Result<Checkpoint> {
+        let format = get_str(f, "format")?;
+        let version: u64 = f.attr("format_version")?.read_scalar()?;
+        if format != "debris-sph checkpoint" || version != CHECKPOINT_FORMAT_VERSION {
+            return Err(hdf5::Error::from(format!("not a debris-sph checkpoint of format {CHECKPOINT_FORMAT_VERSION} (format '{format}', version {version})")));
+        }
+        let f64a = |g: &Group, k: &str| -> hdf5::Result<f64> { g.attr(k)?.read_scalar() };
+        let u64a = |g: &Group, k: &str| -> hdf5::Result<u64> { g.attr(k)?.read_scalar() };
+        let r = f.group("run")?;
+        let run = LoopState {
+            next_gauge: f64a(&r, "next_gauge")?,
+            next_out: f64a(&r, "next_out")?,
+            last_out: f64a(&r, "last_out")?,
+            gauge_rows: u64a(&r, "gauge_rows")?,
+            snapshots: u64a(&r, "snapshots")?,
+            snapshots_on: u64a(&r, "snapshots_on")? != 0,
+            wall_s: f64a(&r, "wall_s")?,
+            cpu_s: f64a(&r, "cpu_s")?,
+            threads: u64a(&r, "threads")?,
+        };
+        let st = f.group("stats")?;
+        let mut removed = [0u64; 3];
+        for (i, v) in removed.iter_mut().enumerate() {
+            *v = u64a(&st, &format!("removed_{}", i + 1))?;
+        }
+        let stats = Stats {
+            steps: u64a(&st, "steps")?,
+            dt_clamped: u64a(&st, "dt_clamped")?,
+            dt_smallest: f64a(&st, "dt_smallest")?,
+            dt_largest: f64a(&st, "dt_largest")?,
+            particle_steps: u64a(&st, "particle_steps")?,
+            removed,
+            initial_fluid: u64a(&st, "initial_fluid")?,
+        };
+        let g = f.group("particles")?;
+        let kind = get::<u8>(&g, "kind")?
+            .into_iter()
+            .map(|k| match k {
+                0 => Ok(ParticleKind::Fluid),
+                1 => Ok(ParticleKind::Boundary),
+                2 => Ok(ParticleKind::Floating),
+                _ => Err(hdf5::Error::from(format!("particle kind code {k} is not 0, 1 or 2"))),
+            })
+            .collect::<hdf5::Result<Vec<_>>>()?;
+        let particles = Particles {
+            id: get(&g, "id")?,
+            kind,
+            object: get(&g, "object")?,
+            pos: get3(&g, "position")?,
+            vel: get3(&g, "velocity")?,
+            rho: get(&g, "density")?,
+        };
+        let rm = f.group("removed")?;
+        let (ids, objects, times, pos, rhos, reasons) = (
+            get::<u32>(&rm, "id")?,
+            get::<u16>(&rm, "object")?,
+            get::<f64>(&rm, "time")?,
+            get::<f64>(&rm, "position")?,
+            get::<f32>(&rm, "density")?,
+            get::<u8>(&rm, "reason")?,
+        );
+        let removed_log = (0..ids.len())
+            .map(|i| {
+                let reason = RemovalReason::from_code(reasons[i]).ok_or_else(|| hdf5::Error::from(format!("removal reason code {} is unknown", reasons[i])))?;
+                Ok(RemovedParticle { id: ids[i], object: objects[i], time: times[i], pos: [pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]], rho: rhos[i], reason })
+            })
+            .collect::<hdf5::Result<Vec<_>>>()?;
+        let sim = SimState {
+            particles,
+            time: f64a(f, "time")?,
+            stats,
+            removed_log,
+            verlet_vel_m1: get3(&g, "verlet_velocity_m1")?,
+            verlet_rho_m1: get(&g, "verlet_density_m1")?,
+            verlet_since_euler: u64a(&st, "verlet_since_euler")? as u32,
+        };
+        let dir = get_str(f, "case_dir")?;
+        Ok(Checkpoint {
+            sim,
+            case_toml: get_str(f, "case_toml")?,
+            case_origin: get_str(f, "case_origin")?,
+            case_dir: (!dir.is_empty()).then(|| PathBuf::from(dir)),
+            run,
+        })
+    }
+}
+
+fn put<T: H5Type>(g: &Group, name: &str, v: &[T]) -> hdf5::Result<()> {
+    g.new_dataset_builder().with_data(ArrayView1::from(v)).create(name).map(|_| ())
+}
+
+fn put3<T: H5Type + Copy + Default>(g: &Group, name: &str, v: &Soa3<T>) -> hdf5::Result<()> {
+    let flat: Vec<T> = (0..v.len()).flat_map(|i| v.get(i)).collect();
+    g.new_dataset_builder().with_data(ArrayView2::from_shape((v.len(), 3), &flat).unwrap()).create(name).map(|_| ())
+}
+
+fn get<T: H5Type>(g: &Group, name: &str) -> hdf5::Result<Vec<T>> {
+    g.dataset(name)?.read_raw()
+}
+
+fn get3<T: H5Type + Copy + Default>(g: &Group, name: &str) -> hdf5::Result<Soa3<T>> {
+    let flat: Vec<T> = g.dataset(name)?.read_raw()?;
+    let mut out = Soa3::with_capacity(flat.len() / 3);
+    for c in flat.chunks_exact(3) {
+        out.push([c[0], c[1], c[2]]);
+    }
+    Ok(out)
+}
+
+fn get_str(loc: &hdf5::Location, name: &str) -> hdf5::Result<String> {
+    Ok(loc.attr(name)?.read_scalar::<VarLenUnicode>()?.as_str().to_string())
+}
