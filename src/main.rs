@@ -422,6 +422,16 @@ fn print_info(case: &Case, built: &mut BuiltCase) -> Result<()> {
     println!("h               {:.6} m (h/dp = {:.3}), kernel support 2h = {:.6} m", p.h, p.h / p.dp, 2.0 * p.h);
     println!("particle mass   {:.6e} kg{}", p.mass, if p.dim.count() == 2 { " per metre of depth" } else { "" });
     println!("c0              {:.3} m/s (hswl = {:.4} m), B = {:.4e} Pa", p.c0, p.settings.hswl, p.b);
+    for t in case.reservoir_trims() {
+        if t.length_after < t.length_before {
+            println!(
+                "trimmed         fluid '{}': {:.3} m → {:.3} m long (causality needs {:.3} m until t_end; ≈ {:.0} fluid particles saved)",
+                t.block, t.length_before, t.length_after, t.needed, t.fluid_particles_saved
+            );
+        } else {
+            println!("trim            fluid '{}': {:.3} m long, no longer than causality needs ({:.3} m): kept", t.block, t.length_before, t.needed);
+        }
+    }
     println!("objects:");
     for o in &built.objects {
         println!(

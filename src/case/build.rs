@@ -2,6 +2,7 @@
 
 use super::locate::Key;
 use super::motion_table;
+use super::reservoir_trim::{self, TrimReport};
 use super::schema::{AngleUnit, BoundaryName, DiffusionName, Fill, IntegratorName, MotionSpec, SlipName};
 use super::validate::{faces, lattice};
 use super::{item_key, key, Case, CaseError};
@@ -57,8 +58,26 @@ pub struct BuiltCase {
 }
 
 impl Case {
-    /// Generate the particles and build the simulation.
+    /// Generate the particles and build the simulation (reservoirs with `trim` trimmed first).
     pub fn build(&self) -> Result<BuiltCase, CaseError> {
+        if self.file.fluid.iter().any(|b| b.trim.is_some()) {
+            let (file, _) = reservoir_trim::apply(&self.file, Params::new(self.settings()).h);
+            let trimmed = Case { file, ..self.clone() };
+            trimmed.validate()?;
+            return trimmed.build_as_given();
+        }
+        self.build_as_given()
+    }
+
+    /// What `trim` does to the case's reservoirs (empty without any).
+    pub fn reservoir_trims(&self) -> Vec<TrimReport> {
+        if self.file.fluid.iter().all(|b| b.trim.is_none()) {
+            return Vec::new();
+        }
+        reservoir_trim::apply(&self.file, Params::new(self.settings()).h).1
+    }
+
+    fn build_as_given(&self) -> Result<BuiltCase, CaseError> {
         let f = &self.file;
         let dim = if f.dimensions == 2 { Dim::Two } else { Dim::Three };
         let lat = lattice(f);

@@ -10,6 +10,7 @@ mod validate;
 mod validate_bodies;
 mod bodies;
 mod override_key;
+pub mod reservoir_trim;
 pub use override_key::parse_path;
 
 pub use build::{BuiltCase, GaugeDef, GaugeKind, ObjectSummary};

@@ -263,6 +263,51 @@ pub struct FluidBlock {
     /// Initial velocity, m/s.
     #[serde(default)]
     pub velocity: [f64; 3],
+    /// A reservoir released at its max-x face: keep only the length upstream of it that wave
+    /// causality needs until t_end (`"auto"`, `reservoir_trim.rs`) or a given length (m); walls
+    /// and obstacles at its upstream end move with it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trim: Option<Trim>,
+}
+
+/// How a reservoir is trimmed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Trim {
+    Auto,
+    /// m.
+    Length(f64),
+}
+
+#[derive(Deserialize, Serialize)]
+#[serde(untagged)]
+enum TrimRepr {
+    Word(TrimWord),
+    Length(f64),
+}
+
+#[derive(Deserialize, Serialize)]
+enum TrimWord {
+    #[serde(rename = "auto")]
+    Auto,
+}
+
+impl Serialize for Trim {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match *self {
+            Trim::Auto => TrimRepr::Word(TrimWord::Auto),
+            Trim::Length(l) => TrimRepr::Length(l),
+        }
+        .serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Trim {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        match TrimRepr::deserialize(d).map_err(|_| serde::de::Error::custom("trim must be \"auto\" or a length in m"))? {
+            TrimRepr::Word(TrimWord::Auto) => Ok(Trim::Auto),
+            TrimRepr::Length(l) => Ok(Trim::Length(l)),
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, Hash)]

@@ -75,6 +75,13 @@ impl Case {
         if f.fluid.is_empty() {
             return err(key(&["fluid"]), "the case has no [[fluid]] block".into());
         }
+        for (i, b) in f.fluid.iter().enumerate() {
+            if let Some(super::schema::Trim::Length(l)) = b.trim {
+                if !(l.is_finite() && l > 0.0) {
+                    return err(item_key("fluid", i, "trim"), format!("must be \"auto\" or a length > 0 m, got {l}"));
+                }
+            }
+        }
         let mut names = HashSet::new();
         let lat = lattice(f);
         let objects = f.fluid.iter().map(|b| ("fluid", &b.name, b.min, b.max))
