@@ -222,3 +222,16 @@ fn any_key_can_be_overridden_by_path_and_bad_overrides_name_the_key() {
     let again = Case::from_text(&case.to_toml().unwrap(), "again").unwrap();
     assert_eq!(again.file, case.file);
 }
+
+/// A dp that would ask for more particles than the solver indexes is refused by validation,
+/// before anything is generated (it used to fill the memory in the build).
+#[test]
+fn a_dp_too_small_for_the_particle_count_is_refused_at_once() {
+    let t = std::time::Instant::now();
+    let msg = err(&GOOD.replace("dp = 0.02", "dp = 1e-7"));
+    assert_has(&msg, &["dp", "asks for about", "particles", "2³¹"]);
+    assert!(t.elapsed().as_secs_f64() < 1.0);
+    // Through the override too.
+    let mut case = Case::from_text(GOOD, "case.toml").unwrap();
+    assert!(case.set_dp(1e-7, "--dp").unwrap_err().to_string().contains("asks for about"));
+}

@@ -123,6 +123,16 @@ impl Case {
                 return err(item_key("wall", i, "layers"), format!("an mDBC wall needs at least {mdbc_layers} layers at coefh = {} (the kernel reaches 2h = {two_h:.2} dp into it; fluid leaks through thinner walls), got {}", f.constants.coefh, w.layers));
             }
         }
+        // The particles the boxes ask for, counted before anything is generated (a tiny dp would
+        // otherwise fill the memory before the build could refuse it).
+        let voxels = |b: &VoxelBox| -> f64 { (0..3).map(|a| (b.hi[a] - b.lo[a]).max(0) as f64).product() };
+        let walls: f64 = f.wall.iter().map(|w| voxels(&wall_outer(&lat, w.min, w.max, &w.faces, w.layers)) - voxels(&lat.voxel_box(w.min, w.max))).sum();
+        let estimate = f.fluid.iter().map(|b| voxels(&lat.voxel_box(b.min, b.max))).sum::<f64>()
+            + walls
+            + f.obstacle.iter().map(|o| voxels(&lat.voxel_box(o.min, o.max))).sum::<f64>();
+        if estimate > MAX_PARTICLES as f64 {
+            return err(key(&["dp"]), format!("dp = {} m asks for about {estimate:.3e} particles; at most {MAX_PARTICLES} (2³¹ − 1) are supported: use a larger dp", f.dp));
+        }
         for (i, o) in f.obstacle.iter().enumerate() {
             if o.fill == Fill::Faces && is_mdbc(o.boundary) && o.layers < mdbc_layers {
                 return err(item_key("obstacle", i, "layers"), format!("an mDBC obstacle shell needs at least {mdbc_layers} layers at coefh = {} (2h = {two_h:.2} dp), got {}", f.constants.coefh, o.layers));
@@ -327,6 +337,9 @@ pub(crate) fn faces(names: &[FaceName]) -> Vec<Face> {
         })
         .collect()
 }
+
+/// The most particles a case may have (indices are 32-bit signed in the vectorised loops).
+pub(crate) const MAX_PARTICLES: usize = i32::MAX as usize;
 
 /// The box a wall's layers fill up to (inner box grown on its faces).
 pub(crate) fn wall_outer(lat: &Lattice, min: [f64; 3], max: [f64; 3], faces_: &[FaceName], layers: u32) -> VoxelBox {
