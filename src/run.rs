@@ -212,13 +212,15 @@ pub fn resume(dir: &Path, progress: &mut dyn FnMut(&Progress) -> Control) -> Res
     let ck = Checkpoint::read(&path).map_err(|e| fail(e.into()))?;
     let case = Case::from_text_in(&ck.case_toml, &ck.case_origin, ck.case_dir.clone()).map_err(|e| fail(e.into()))?;
     let mut built = case.build().map_err(|e| fail(e.into()))?;
+    let initial = built.simulation.particles().len();
     let removed = ck.sim.removed_log.len();
     built.simulation.restore(ck.sim).map_err(|e| fail(e.into()))?;
     let r = &ck.run;
     let writer = RunWriter::reopen(dir, &case, &built, r.gauge_rows as usize, r.snapshots as usize, removed).map_err(|e| fail(e.into()))?;
     let opts = RunOptions { out_dir: dir.to_path_buf(), snapshots: r.snapshots_on };
     let cursor = Cursor { next_gauge: r.next_gauge, next_out: r.next_out, last_out: r.last_out };
-    let state = Loop::new(&case, built, writer, &opts, cursor, (r.wall_s, r.cpu_s)).map_err(fail)?;
+    let mut state = Loop::new(&case, built, writer, &opts, cursor, (r.wall_s, r.cpu_s)).map_err(fail)?;
+    state.particles_initial = initial;
     state.finish(&opts, progress, false)
 }
 
