@@ -1,5 +1,21 @@
-//! `sph-gpu` will run the passes of `sph-core` (cell keys, counting sort, interaction, mDBC,
-//! symplectic stages, dt reductions) as WGSL compute shaders through wgpu.
+//! `sph-gpu`: the WCSPH passes of `sph-core` in WGSL compute shaders through wgpu (Vulkan): cell
+//! keys, a counting sort (multi-level prefix sum), the fused interaction (continuity, Molteni or
+//! Fourtakas density diffusion, pressure, Monaghan viscosity, viscous dt term), the dt
+//! reduction and the symplectic predictor and corrector, with DBC walls. The CPU crate is the
+//! ground truth; `tests/parity.rs` compares the two. See `docs/gpu.md`.
 //!
-//! Nothing is implemented yet: this crate is a placeholder in the workspace layout so that the
-//! GPU work has its home. It exports no API and claims no capability.
+//! Positions are `f32` relative to the corner of the particle's cell (of size 2h), as sph-core's
+//! pair loop sees them, and stay so on the GPU through the whole run: the precision of a pair
+//! does not depend on where it lies in the domain.
+
+pub mod buffers;
+pub mod context;
+pub mod error;
+pub mod params;
+pub mod pipelines;
+mod simulation;
+pub mod sort;
+
+pub use context::GpuContext;
+pub use error::{GpuError, NO_MOVING};
+pub use simulation::{BrokenTerms, GpuSimulation, GpuStats, GpuStep};

@@ -1,0 +1,157 @@
+// Shared by every shader of the simulation (prepended at pipeline creation): the constants of a
+// case, the particle codes and the per-particle formulas. SI units. Mirrors sph-core:
+// kernel/wendland.rs, eos/tait.rs, boundary/mod.rs (codes), neighbours.rs (cell indices).
+
+// Must match `GpuParams` in src/params.rs field for field.
+struct Params {
+    n: u32,
+    nbins: u32,
+    dimx: u32,
+    dimy: u32,
+    dimz: u32,
+    // 0 none, 1 Molteni, 2 Fourtakas.
+    ddt_kind: u32,
+    // γ when it is an integer, else 0.
+    gamma_int: i32,
+    two_d: u32,
+    // Bit 0: flip the sign of the artificial viscosity; bit 1: drop the density diffusion
+    // (tests of the parity check only).
+    debug: u32,
+    _p0: u32,
+    _p1: u32,
+    _p2: u32,
+    // Cell edge 2h, m.
+    cs: f32,
+    inv_h: f32,
+    // −5 α_D / h² (Wendland F(r) factor).
+    grad_coef: f32,
+    // (2h)², m².
+    support2: f32,
+    mass: f32,
+    eta2: f32,
+    alpha_c0_h: f32,
+    alpha_c0_h_bound: f32,
+    // δ·2h·c0, m²/s.
+    ddt_coef: f32,
+    // Fourtakas hydrostatic series coefficients (terms/density_diffusion.rs, Hydrostatic).
+    hc1: f32,
+    hc2: f32,
+    rho0: f32,
+    gx: f32,
+    gy: f32,
+    gz: f32,
+    // Tait B, Pa.
+    tait_b: f32,
+    inv_rho0: f32,
+    gamma: f32,
+    h: f32,
+    c0: f32,
+    cfl: f32,
+    dt_min: f32,
+    // A fixed time step, s (≤ 0: variable).
+    dt_fixed: f32,
+    rho_min: f32,
+    rho_max: f32,
+    // (0.9 · cell size)², m².
+    max_disp2: f32,
+    // Domain extent (max − min), m; the grid origin is the domain minimum.
+    ext_x: f32,
+    ext_y: f32,
+    ext_z: f32,
+    _p3: f32,
+}
+
+const WG: u32 = 256u;
+
+// Particle codes in the top 4 bits of `idcode` (the id in the low 28): boundary::code.
+const CODE_FLUID: u32 = 0u;
+const CODE_MDBC: u32 = 1u;
+const CODE_DBC: u32 = 2u;
+const CODE_OFF: u32 = 3u;
+// Bit 31: removed (out of domain, density out of range, displacement); sorted into the bin
+// after the last cell and ignored by every pass.
+const REMOVED: u32 = 0x80000000u;
+
+// Status words (dt_reduce.wgsl, symplectic.wgsl): max |a|², max |v|², max viscous term (f32 bit
+// patterns, atomicMax works since they are ≥ 0), the dt used, errors, first erroneous slot.
+const ST_A2: u32 = 0u;
+const ST_V2: u32 = 1u;
+const ST_VISC: u32 = 2u;
+const ST_DT: u32 = 3u;
+const ST_ERRORS: u32 = 4u;
+const ST_ERROR_SLOT: u32 = 5u;
+
+fn code_of(idcode: u32) -> u32 {
+    return (idcode >> 28u) & 7u;
+}
+
+fn is_removed(idcode: u32) -> bool {
+    return (idcode & REMOVED) != 0u;
+}
+
+fn cell_coords(c: u32, p: Params) -> vec3<u32> {
+    let nx = p.dimx;
+    let nxy = nx * p.dimy;
+    return vec3<u32>(c % nx, (c % nxy) / nx, c / nxy);
+}
+
+fn cell_index(c: vec3<u32>, p: Params) -> u32 {
+    return c.x + p.dimx * (c.y + p.dimy * c.z);
+}
+
+// Wendland C2 F(r) = (1/r) dW/dr = −5 α_D / h² (1 − q/2)³ (Wendland 1995; Domínguez et al. 2022,
+// eq. 3), zero beyond 2h.
+fn grad_factor(r: f32, p: Params) -> f32 {
+    let t = max(1.0 - 0.5 * r * p.inv_h, 0.0);
+    return p.grad_coef * t * t * t;
+}
+
+// Tait P = B[(ρ/ρ0)^γ − 1] (Domínguez et al. 2022, eq. 9), Pa; the integer power by the same
+// repeated squaring as Rust's powi.
+fn pressure(rho: f32, p: Params) -> f32 {
+    var a = rho * p.inv_rho0;
+    var pw: f32;
+    if (p.gamma_int > 0) {
+        var b = p.gamma_int;
+        var r = 1.0;
+        loop {
+            if ((b & 1) != 0) {
+                r = r * a;
+            }
+            b = b / 2;
+            if (b == 0) {
+                break;
+            }
+            a = a * a;
+        }
+        pw = r;
+    } else {
+        pw = pow(a, p.gamma);
+    }
+    return p.tait_b * (pw - 1.0);
+}
+
+fn is_finite(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
+}
+
+// The variable time step from the maxima (integrate/timestep.rs; Monaghan & Kos 1999, Domínguez
+// et al. 2022, eqs. 14–16): dt = CFL·min(√(h/|a|max), h/(max(c0, 10|v|max) + h·visc_max)),
+// raised to dt_min, or the fixed step.
+fn time_step(a2: f32, v2: f32, visc: f32, p: Params) -> f32 {
+    if (p.dt_fixed > 0.0) {
+        return p.dt_fixed;
+    }
+    let ace_max = sqrt(a2);
+    let vel_max = sqrt(v2);
+    var dt_force = 3.0e38;
+    if (ace_max > 0.0) {
+        dt_force = sqrt(p.h / ace_max);
+    }
+    let dt_cv = p.h / (max(p.c0, 10.0 * vel_max) + p.h * visc);
+    let dt = p.cfl * min(dt_force, dt_cv);
+    if (dt < p.dt_min) {
+        return p.dt_min;
+    }
+    return dt;
+}

@@ -1,0 +1,149 @@
+// The fused interaction pass (sph-core interaction.rs): for each particle, for each neighbour
+// within 2h in its own and the adjacent cells, continuity (Monaghan 1992; Domínguez et al. 2022,
+// eq. 8), density diffusion (Molteni & Colagrossi 2009, eq. 8, or Fourtakas et al. 2019, §3.2),
+// the pressure term of the momentum equation (Domínguez et al. 2022, eq. 5), Monaghan (1992)
+// artificial viscosity (eq. 6) and the viscous time-step term, gathered per particle (no writes
+// to neighbours). Fluid particles sum over every neighbour but switched-off mDBC particles; DBC
+// particles sum continuity over fluid neighbours only (Crespo et al. 2007) and get no
+// acceleration; mDBC particles are skipped (the mDBC pass sets their density).
+//
+// Particles are visited in sorted order i; `perm[i]` is the slot of their data (the identity
+// after a reorder, the sort's permutation between the symplectic stages). Rates are written at
+// the slot.
+
+@group(0) @binding(0) var<uniform> P: Params;
+@group(0) @binding(1) var<storage, read> bins: array<u32>;
+@group(0) @binding(2) var<storage, read> perm: array<u32>;
+// Cell-relative position (m) and density (kg/m³).
+@group(0) @binding(3) var<storage, read> pos: array<vec4<f32>>;
+// Velocity (m/s) and P/ρ (m²/s²).
+@group(0) @binding(4) var<storage, read> vel: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read> cell: array<u32>;
+@group(0) @binding(6) var<storage, read> idcode: array<u32>;
+// dv/dt without gravity (m/s²) and dρ/dt (kg/(m³·s)).
+@group(0) @binding(7) var<storage, read_write> ace: array<vec4<f32>>;
+// max_b max(0, v_ab·r_ab)/(r² + η²), 1/s.
+@group(0) @binding(8) var<storage, read_write> visc: array<f32>;
+
+fn lo(c: u32) -> i32 {
+    return select(-1, 0, c == 0u);
+}
+
+fn hi(c: u32, dim: u32) -> i32 {
+    return select(1, 0, c + 1u >= dim);
+}
+
+@compute @workgroup_size(WG)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= P.n) {
+        return;
+    }
+    let a = perm[i];
+    let ida = idcode[a];
+    let code_a = code_of(ida);
+    if (is_removed(ida) || (code_a != CODE_FLUID && code_a != CODE_DBC)) {
+        ace[a] = vec4<f32>(0.0);
+        visc[a] = 0.0;
+        return;
+    }
+    let fluid = code_a == CODE_FLUID;
+    let pa = pos[a];
+    let va = vel[a];
+    let rho_a = pa.w;
+    let inv_ra = 1.0 / rho_a;
+    let pr_a = va.w;
+    let m = P.mass;
+    let c = cell_coords(cell[a], P);
+    let cs = P.cs;
+    var sx = 0.0;
+    var sy = 0.0;
+    var sz = 0.0;
+    var cont = 0.0;
+    var ddt = 0.0;
+    var vmax = 0.0;
+    var near_dbc = false;
+    let flip_visc = (P.debug & 1u) != 0u;
+    for (var dz = lo(c.z); dz <= hi(c.z, P.dimz); dz = dz + 1) {
+        for (var dy = lo(c.y); dy <= hi(c.y, P.dimy); dy = dy + 1) {
+            let row = cell_index(vec3<u32>(0u, u32(i32(c.y) + dy), u32(i32(c.z) + dz)), P);
+            for (var dx = lo(c.x); dx <= hi(c.x, P.dimx); dx = dx + 1) {
+                let nb = u32(i32(row) + i32(c.x) + dx);
+                let start = bins[2u * nb];
+                let fluid_end = bins[2u * nb + 1u];
+                let end = select(fluid_end, bins[2u * nb + 2u], fluid);
+                // r_ab = (posc_a + offset) − posc_b, offset = (cell_a − cell_b)·cs exactly.
+                let o = vec3<f32>(pa.x + -f32(dx) * cs, pa.y + -f32(dy) * cs, pa.z + -f32(dz) * cs);
+                for (var bi = start; bi < end; bi = bi + 1u) {
+                    let b = perm[bi];
+                    let pb = pos[b];
+                    let rx = o.x - pb.x;
+                    let ry = o.y - pb.y;
+                    let rz = o.z - pb.z;
+                    let r2 = rx * rx + ry * ry + rz * rz;
+                    if (!(r2 < P.support2)) {
+                        continue;
+                    }
+                    let vb = vel[b];
+                    let rho_b = pb.w;
+                    let inv_rb = 1.0 / rho_b;
+                    let dv_r = (va.x - vb.x) * rx + (va.y - vb.y) * ry + (va.z - vb.z) * rz;
+                    let inv_r2e = 1.0 / (r2 + P.eta2);
+                    if (!fluid) {
+                        // DBC wall: continuity from fluid neighbours (Crespo et al. 2007).
+                        let f = grad_factor(sqrt(r2), P);
+                        cont = cont + m * inv_rb * f * dv_r;
+                        vmax = max(vmax, max(dv_r, 0.0) * inv_r2e);
+                        continue;
+                    }
+                    let wc = code_of(idcode[b]);
+                    let is_b = select(0.0, 1.0, wc == CODE_MDBC || wc == CODE_DBC);
+                    let on = select(1.0, 0.0, wc == CODE_OFF);
+                    let f = on * grad_factor(sqrt(r2), P);
+                    let vol_b = m * inv_rb;
+                    // Continuity: V_b v_ab·∇_aW_ab.
+                    cont = cont + vol_b * f * dv_r;
+                    let alpha = P.alpha_c0_h + is_b * (P.alpha_c0_h_bound - P.alpha_c0_h);
+                    // Pressure: m_b (P_a/ρ_a · 1/ρ_b + P_b/ρ_b · 1/ρ_a).
+                    let pf = m * (pr_a * inv_rb + vb.w * inv_ra);
+                    // Monaghan viscosity, approaching pairs only: m_b Π_ab.
+                    var vf = 0.0;
+                    if (dv_r < 0.0) {
+                        vf = -m * 2.0 * alpha * dv_r * inv_r2e / (rho_a + rho_b);
+                        if (flip_visc) {
+                            vf = -vf;
+                        }
+                    }
+                    let w = -(pf + vf) * f;
+                    sx = sx + w * rx;
+                    sy = sy + w * ry;
+                    sz = sz + w * rz;
+                    vmax = max(vmax, on * (max(dv_r, 0.0) * inv_r2e));
+                    if (wc == CODE_DBC) {
+                        near_dbc = true;
+                    }
+                    // Diffusion with fluid and mDBC wall neighbours (off next to DBC).
+                    let diffusing = select(0.0, 1.0, wc == CODE_FLUID || wc == CODE_MDBC);
+                    let fr = f * r2 * inv_r2e;
+                    if (P.ddt_kind == 1u) {
+                        ddt = ddt + diffusing * ((rho_a * inv_rb - 1.0) * m * fr);
+                    } else if (P.ddt_kind == 2u) {
+                        let gz = -(P.gx * rx + P.gy * ry + P.gz * rz);
+                        let rho_h = gz * (P.hc1 + P.hc2 * gz);
+                        ddt = ddt + diffusing * (-((rho_b - rho_a) - rho_h) * vol_b * fr);
+                    }
+                }
+            }
+        }
+    }
+    var diffusion = P.ddt_coef * ddt;
+    if (near_dbc || (P.debug & 2u) != 0u) {
+        diffusion = 0.0;
+    }
+    if (fluid) {
+        ace[a] = vec4<f32>(sx, sy, sz, rho_a * cont + diffusion);
+    } else {
+        ace[a] = vec4<f32>(0.0, 0.0, 0.0, rho_a * cont);
+    }
+    visc[a] = vmax;
+}

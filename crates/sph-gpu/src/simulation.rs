@@ -1,0 +1,497 @@
+//! `GpuSimulation`: sph-core's `Simulation` (symplectic scheme, DBC walls) with the particle
+//! data on the GPU. One step is one command submission:
+//!
+//! cell keys → counting sort → reorder (set B → A) → interaction (A) → dt maxima → predictor
+//! (A → B) → cell keys → counting sort (the permutation only) → interaction (B through the
+//! permutation) → corrector (A, B → B) → copy the status words back.
+//!
+//! The symplectic state n is set A itself, so that no state is copied between the stages; the
+//! second stage reads the working set through the sort's permutation instead of reordering it
+//! (particles move a fraction of a cell in dt/2, so the access stays nearly in order). Only the
+//! status words (dt, maxima, errors, removals: 40 bytes) come back per step.
+
+use crate::buffers::{Buffers, ParticleSet, READBACK_BYTES};
+use crate::context::GpuContext;
+use crate::error::{GpuError, NO_MOVING};
+use crate::params::GpuParams;
+use crate::pipelines::{groups, Pipelines};
+use crate::sort::{entries, CountingSort};
+use sph_core::boundary::{BoundaryCondition, RestFrame};
+use sph_core::eos::Tait;
+use sph_core::neighbours::GridShape;
+use sph_core::soa::Soa3;
+use sph_core::{Dim, Integrator, ObjectInfo, ParticleKind, Params, Particles, SimError};
+use wgpu::util::DeviceExt;
+
+/// Highest particle id (the id shares its word with the particle code).
+const MAX_ID: u32 = (1 << 28) - 1;
+const REMOVED: u32 = 0x8000_0000;
+
+/// Terms that the parity tests break on purpose, to prove that the parity check catches them.
+#[doc(hidden)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BrokenTerms {
+    /// Flip the sign of the artificial viscosity.
+    pub flip_viscosity: bool,
+    /// Drop the density diffusion term.
+    pub drop_diffusion: bool,
+}
+
+/// Counters of a run.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GpuStats {
+    pub steps: u64,
+    /// Σ over steps of the particle count.
+    pub particle_steps: u64,
+    /// Steps whose variable dt was raised to dt_min.
+    pub dt_clamped: u64,
+    /// Fluid particles removed so far.
+    pub removed: u64,
+    pub initial_fluid: u64,
+}
+
+/// What one step computed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GpuStep {
+    /// s.
+    pub dt: f64,
+    /// max |a| of fluid particles (without gravity), m/s².
+    pub ace_max: f64,
+    /// max |v| of fluid particles, m/s.
+    pub vel_max: f64,
+    /// max viscous term, 1/s.
+    pub visc_max: f64,
+}
+
+pub struct GpuSimulation {
+    ctx: GpuContext,
+    pipes: Pipelines,
+    params: Params,
+    gp: GpuParams,
+    shape: GridShape,
+    n: u32,
+    objects: Vec<ObjectInfo>,
+    rest: RestFrame,
+    kind_by_id: Vec<ParticleKind>,
+    object_by_id: Vec<u16>,
+    buf: Buffers,
+    params_buf: wgpu::Buffer,
+    sort: CountingSort,
+    bg_keys: wgpu::BindGroup,
+    bg_reorder: wgpu::BindGroup,
+    bg_inter: [wgpu::BindGroup; 2],
+    bg_dt: wgpu::BindGroup,
+    bg_symp: wgpu::BindGroup,
+    bg_stage: [wgpu::BindGroup; 2],
+    time: f64,
+    stats: GpuStats,
+    /// Order each cell's particles by slot after the sort (deterministic runs).
+    stable: bool,
+}
+
+impl GpuSimulation {
+    /// A simulation of `particles` (any order) under `params` on the first GPU found: the inputs
+    /// of `sph_core::Simulation::new`.
+    pub fn new(params: Params, particles: Particles, objects: Vec<ObjectInfo>, rest: RestFrame) -> Result<Self, GpuError> {
+        Self::with_context(GpuContext::new()?, params, particles, objects, rest)
+    }
+
+    pub fn with_context(ctx: GpuContext, params: Params, particles: Particles, objects: Vec<ObjectInfo>, rest: RestFrame) -> Result<Self, GpuError> {
+        validate(&params, &particles, &objects, &rest)?;
+        let s = &params.settings;
+        let n = particles.len();
+        if n > MAX_ID as usize {
+            return Err(GpuError::TooLarge(format!("{n} particles, at most {MAX_ID}")));
+        }
+        let n = n as u32;
+        let dims = |a: usize| (((s.domain_max[a] - s.domain_min[a]) / params.cell_size).floor().max(0.0) as u32) + 1;
+        let shape = GridShape {
+            origin: s.domain_min,
+            cell_size: params.cell_size,
+            dims: match params.dim {
+                Dim::Three => [dims(0), dims(1), dims(2)],
+                Dim::Two => [dims(0), 1, dims(2)],
+            },
+        };
+        if shape.cell_count() as u64 * 2 + 2 > u32::MAX as u64 / 2 {
+            return Err(GpuError::TooLarge(format!("{} cells", shape.cell_count())));
+        }
+        let gp = GpuParams::new(&params, &shape, n);
+        let pipes = Pipelines::new(&ctx)?;
+        let buf = Buffers::new(&ctx, n);
+        let sort = CountingSort::new(&ctx, &pipes, &buf.keys, n, gp.nbins)?;
+        let dev = &ctx.device;
+        let params_buf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("params"),
+            contents: bytemuck::bytes_of(&gp),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        });
+        let group = |pipe: &wgpu::ComputePipeline, index: u32, label: &str, list: &[&wgpu::Buffer]| {
+            dev.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(label), layout: &pipe.get_bind_group_layout(index), entries: &entries(list) })
+        };
+        let (a, b) = (&buf.a, &buf.b);
+        let bg_keys = group(&pipes.cell_keys, 0, "cell_keys", &[&params_buf, &b.pos, &b.cell, &b.id, &buf.keys]);
+        let bg_reorder = group(
+            &pipes.reorder,
+            0,
+            "reorder",
+            &[&params_buf, &sort.perm, &b.pos, &b.vel, &b.cell, &b.id, &a.pos, &a.vel, &a.cell, &a.id],
+        );
+        let inter = |set: &ParticleSet| {
+            group(&pipes.interaction, 0, "interaction", &[&params_buf, &sort.bins, &sort.perm, &set.pos, &set.vel, &set.cell, &set.id, &buf.ace, &buf.visc])
+        };
+        let bg_inter = [inter(a), inter(b)];
+        let bg_dt = group(&pipes.dt_reduce, 0, "dt_reduce", &[&params_buf, &a.vel, &a.id, &buf.ace, &buf.visc, &buf.status]);
+        let bg_symp = group(
+            &pipes.symplectic,
+            0,
+            "symplectic",
+            &[&params_buf, &a.pos, &a.vel, &a.cell, &a.id, &b.pos, &b.vel, &b.cell, &b.id, &buf.ace, &buf.status],
+        );
+        let bg_stage = [0u32, 1].map(|st| {
+            let u = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("stage"),
+                contents: bytemuck::cast_slice(&[st, 0, 0, 0]),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            group(&pipes.symplectic, 1, "symplectic stage", &[&u])
+        });
+        // Upload into set B (the sort of the first step orders it), positions relative to the
+        // corner of their cell exactly as CellGrid::finish computes them.
+        let eos = Tait::new(params.rho0, params.c0, params.gamma);
+        let mut pos = Vec::with_capacity(4 * n as usize);
+        let mut vel = Vec::with_capacity(4 * n as usize);
+        let mut cell = Vec::with_capacity(n as usize);
+        let mut id = Vec::with_capacity(n as usize);
+        let mut kind_by_id = vec![ParticleKind::Fluid; n as usize];
+        let mut object_by_id = vec![0u16; n as usize];
+        for i in 0..n as usize {
+            let x = particles.pos.get(i);
+            let c = shape.coords_of(x);
+            let o = shape.corner(c);
+            let rho = particles.rho[i];
+            pos.extend_from_slice(&[(x[0] - o[0]) as f32, (x[1] - o[1]) as f32, (x[2] - o[2]) as f32, rho]);
+            let v = particles.vel.get(i);
+            let inv = 1.0 / rho;
+            vel.extend_from_slice(&[v[0], v[1], v[2], eos.pressure(rho) * inv]);
+            cell.push(shape.index(c));
+            let pid = particles.id[i];
+            let code = code_of(particles.kind[i], objects[particles.object[i] as usize].boundary);
+            id.push(pid | (code << 28));
+            kind_by_id[pid as usize] = particles.kind[i];
+            object_by_id[pid as usize] = particles.object[i];
+        }
+        ctx.queue.write_buffer(&b.pos, 0, bytemuck::cast_slice(&pos));
+        ctx.queue.write_buffer(&b.vel, 0, bytemuck::cast_slice(&vel));
+        ctx.queue.write_buffer(&b.cell, 0, bytemuck::cast_slice(&cell));
+        ctx.queue.write_buffer(&b.id, 0, bytemuck::cast_slice(&id));
+        ctx.queue.submit([]);
+        let stats = GpuStats { initial_fluid: particles.count(ParticleKind::Fluid) as u64, ..Default::default() };
+        Ok(GpuSimulation {
+            ctx,
+            pipes,
+            params,
+            gp,
+            shape,
+            n,
+            objects,
+            rest,
+            kind_by_id,
+            object_by_id,
+            buf,
+            params_buf,
+            sort,
+            bg_keys,
+            bg_reorder,
+            bg_inter,
+            bg_dt,
+            bg_symp,
+            bg_stage,
+            time: 0.0,
+            stats,
+            stable: true,
+        })
+    }
+
+    pub fn context(&self) -> &GpuContext {
+        &self.ctx
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    pub fn objects(&self) -> &[ObjectInfo] {
+        &self.objects
+    }
+
+    pub fn rest_frame(&self) -> &RestFrame {
+        &self.rest
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn stats(&self) -> &GpuStats {
+        &self.stats
+    }
+
+    /// Particles on the GPU, removed ones included.
+    pub fn len(&self) -> usize {
+        self.n as usize
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// Sort each cell's particles by slot after the counting sort, so that runs are
+    /// deterministic (on by default; off is faster where cells are crowded).
+    pub fn set_stable_sort(&mut self, stable: bool) {
+        self.stable = stable;
+    }
+
+    /// Break terms of the interaction on purpose (tests of the parity check only).
+    #[doc(hidden)]
+    pub fn break_terms(&mut self, b: BrokenTerms) {
+        self.gp.debug = b.flip_viscosity as u32 | (b.drop_diffusion as u32) << 1;
+        self.ctx.queue.write_buffer(&self.params_buf, 0, bytemuck::bytes_of(&self.gp));
+    }
+
+    /// (label, bytes, per particle) of every GPU buffer of the simulation.
+    pub fn memory(&self) -> Vec<(String, u64, bool)> {
+        let mut v: Vec<(String, u64, bool)> = self.buf.table().iter().map(|&(l, b, p)| (l.to_string(), b, p)).collect();
+        let n = self.n.max(1) as u64;
+        v.push(("sort.rank".into(), 4 * n, true));
+        v.push(("sort.perm".into(), 4 * n, true));
+        v.push(("sort.bins (cell starts and prefix-sum levels)".into(), self.sort.bins_bytes, false));
+        v.push(("params + stage uniforms".into(), (std::mem::size_of::<GpuParams>() + 32) as u64, false));
+        v
+    }
+
+    /// Bytes per particle of the per-particle buffers (the grid's bins excluded).
+    pub fn bytes_per_particle(&self) -> f64 {
+        let per: u64 = self.memory().iter().filter(|m| m.2).map(|m| m.1).sum();
+        per as f64 / self.n.max(1) as f64
+    }
+
+    /// Advance one time step; returns dt, s.
+    pub fn step(&mut self) -> Result<f64, GpuError> {
+        Ok(self.step_report()?.dt)
+    }
+
+    /// Advance one time step; returns what it computed.
+    pub fn step_report(&mut self) -> Result<GpuStep, GpuError> {
+        let mut enc = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("step") });
+        self.encode_sort(&mut enc, true);
+        self.encode_interaction(&mut enc, 0);
+        enc.clear_buffer(&self.buf.status, 0, None);
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("dt + predictor"), timestamp_writes: None });
+            pass.set_pipeline(&self.pipes.dt_reduce);
+            pass.set_bind_group(0, &self.bg_dt, &[]);
+            pass.dispatch_workgroups(groups(self.n), 1, 1);
+            pass.set_pipeline(&self.pipes.symplectic);
+            pass.set_bind_group(0, &self.bg_symp, &[]);
+            pass.set_bind_group(1, &self.bg_stage[0], &[]);
+            pass.dispatch_workgroups(groups(self.n), 1, 1);
+        }
+        self.encode_sort(&mut enc, false);
+        self.encode_interaction(&mut enc, 1);
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("corrector"), timestamp_writes: None });
+            pass.set_pipeline(&self.pipes.symplectic);
+            pass.set_bind_group(0, &self.bg_symp, &[]);
+            pass.set_bind_group(1, &self.bg_stage[1], &[]);
+            pass.dispatch_workgroups(groups(self.n), 1, 1);
+        }
+        let removal_bin = 2 * self.shape.cell_count() as u64;
+        enc.copy_buffer_to_buffer(&self.buf.status, 0, &self.buf.readback, 0, 32);
+        enc.copy_buffer_to_buffer(&self.sort.bins, 4 * removal_bin, &self.buf.readback, 32, 8);
+        self.ctx.queue.submit([enc.finish()]);
+        let bytes = self.ctx.map_read(&self.buf.readback)?;
+        let w: &[u32] = bytemuck::cast_slice(&bytes[..READBACK_BYTES as usize]);
+        let f = |k: usize| f32::from_bits(w[k]) as f64;
+        let report = GpuStep { dt: f(3), ace_max: f(0).sqrt(), vel_max: f(1).sqrt(), visc_max: f(2) };
+        let step = self.stats.steps;
+        if w[4] > 0 {
+            return Err(self.error_at(u32::MAX - w[5], step));
+        }
+        if !(report.dt.is_finite() && report.dt > 0.0) {
+            return Err(SimError::BadTimeStep { dt: report.dt, time: self.time, step, ace_max: report.ace_max, vel_max: report.vel_max }.into());
+        }
+        let removed = (w[9] - w[8]) as u64;
+        self.stats.removed = removed;
+        let limit = self.params.settings.max_removed_fraction;
+        if removed as f64 > limit * self.stats.initial_fluid as f64 {
+            return Err(GpuError::TooManyRemoved { removed, initial: self.stats.initial_fluid, limit, time: self.time });
+        }
+        self.time += report.dt;
+        self.stats.steps += 1;
+        self.stats.particle_steps += self.n as u64 - removed;
+        self.stats.dt_clamped += (self.params.settings.dt_fixed.is_none() && report.dt as f32 == self.gp.dt_min) as u64;
+        Ok(report)
+    }
+
+    /// Cell keys of set B and the counting sort; with `reorder`, B is then copied into A in the
+    /// sorted order.
+    fn encode_sort(&self, enc: &mut wgpu::CommandEncoder, reorder: bool) {
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("cell keys"), timestamp_writes: None });
+            pass.set_pipeline(&self.pipes.cell_keys);
+            pass.set_bind_group(0, &self.bg_keys, &[]);
+            pass.dispatch_workgroups(groups(self.n), 1, 1);
+        }
+        self.sort.encode(enc, &self.pipes, self.stable);
+        if reorder {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("reorder"), timestamp_writes: None });
+            pass.set_pipeline(&self.pipes.reorder);
+            pass.set_bind_group(0, &self.bg_reorder, &[]);
+            pass.dispatch_workgroups(groups(self.n), 1, 1);
+        }
+    }
+
+    fn encode_interaction(&self, enc: &mut wgpu::CommandEncoder, set: usize) {
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("interaction"), timestamp_writes: None });
+        pass.set_pipeline(&self.pipes.interaction);
+        pass.set_bind_group(0, &self.bg_inter[set], &[]);
+        pass.dispatch_workgroups(groups(self.n), 1, 1);
+    }
+
+    /// Read set B (the state after the last step), slots in order.
+    fn read_set_b(&self) -> Result<RawSet, GpuError> {
+        let n = self.n as u64;
+        let b = &self.buf.b;
+        Ok(RawSet {
+            pos: bytemuck::cast_slice(&self.ctx.read(&b.pos, 0, 16 * n)?).to_vec(),
+            vel: bytemuck::cast_slice(&self.ctx.read(&b.vel, 0, 16 * n)?).to_vec(),
+            cell: bytemuck::cast_slice(&self.ctx.read(&b.cell, 0, 4 * n)?).to_vec(),
+            id: bytemuck::cast_slice(&self.ctx.read(&b.id, 0, 4 * n)?).to_vec(),
+        })
+    }
+
+    /// Download the particles still in the simulation, ordered by id: positions (f64, m: the
+    /// cell corner plus the cell-relative f32 position), velocities and densities.
+    pub fn particles(&self) -> Result<Particles, GpuError> {
+        let raw = self.read_set_b()?;
+        let mut rows: Vec<(u32, usize)> = (0..self.n as usize).filter(|&j| raw.id[j] & REMOVED == 0).map(|j| (raw.id[j] & MAX_ID, j)).collect();
+        rows.sort_unstable();
+        let mut p = Particles::with_capacity(rows.len());
+        p.vel = Soa3::with_capacity(rows.len());
+        for &(id, j) in &rows {
+            p.id.push(id);
+            p.kind.push(self.kind_by_id[id as usize]);
+            p.object.push(self.object_by_id[id as usize]);
+            p.pos.push(self.absolute(raw.cell[j], [raw.pos[4 * j], raw.pos[4 * j + 1], raw.pos[4 * j + 2]]));
+            p.vel.push([raw.vel[4 * j], raw.vel[4 * j + 1], raw.vel[4 * j + 2]]);
+            p.rho.push(raw.pos[4 * j + 3]);
+        }
+        Ok(p)
+    }
+
+    /// Position, m, of a cell-relative position in cell `cell`.
+    fn absolute(&self, cell: u32, posc: [f32; 3]) -> [f64; 3] {
+        let o = self.shape.corner(self.shape.coords(cell));
+        [o[0] + posc[0] as f64, o[1] + posc[1] as f64, o[2] + posc[2] as f64]
+    }
+
+    /// The error of the particle at `slot` of set B (non-finite state, or a crushed DBC wall).
+    fn error_at(&self, slot: u32, step: u64) -> GpuError {
+        let raw = match self.read_set_b() {
+            Ok(r) => r,
+            Err(e) => return e,
+        };
+        let j = slot.min(self.n.saturating_sub(1)) as usize;
+        let id = raw.id[j] & MAX_ID;
+        let kind = self.kind_by_id[id as usize];
+        let object = self.objects.get(self.object_by_id[id as usize] as usize).map_or_else(|| "?".into(), |o| o.name.clone());
+        let pos = self.absolute(raw.cell[j], [raw.pos[4 * j], raw.pos[4 * j + 1], raw.pos[4 * j + 2]]);
+        let rho = raw.pos[4 * j + 3];
+        let vel = [raw.vel[4 * j], raw.vel[4 * j + 1], raw.vel[4 * j + 2]];
+        let mut bad = Vec::new();
+        if !vel.iter().all(|v| v.is_finite()) {
+            bad.push("velocity");
+        }
+        if !rho.is_finite() {
+            bad.push("density");
+        }
+        if !pos.iter().all(|v| v.is_finite()) {
+            bad.push("position");
+        }
+        if bad.is_empty() && kind.is_solid() {
+            return SimError::BoundaryDensity { id, object, pos, rho, rho_max: self.params.settings.rho_max, time: self.time, step }.into();
+        }
+        let quantity = match bad.split_last() {
+            Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+            _ => bad.join(""),
+        };
+        SimError::NonFinite { quantity, kind, id, object, pos, time: self.time, step }.into()
+    }
+}
+
+struct RawSet {
+    pos: Vec<f32>,
+    vel: Vec<f32>,
+    cell: Vec<u32>,
+    id: Vec<u32>,
+}
+
+/// `boundary::code` as the shaders store it.
+fn code_of(kind: ParticleKind, condition: BoundaryCondition) -> u32 {
+    match (kind, condition) {
+        (ParticleKind::Fluid, _) => 0,
+        (_, BoundaryCondition::Mdbc(_)) => 1,
+        _ => 2,
+    }
+}
+
+/// The checks of `sph_core::Simulation::new`, and what this backend does not do yet.
+fn validate(params: &Params, particles: &Particles, objects: &[ObjectInfo], rest: &RestFrame) -> Result<(), GpuError> {
+    let s = &params.settings;
+    if particles.count(ParticleKind::Fluid) == 0 {
+        return Err(SimError::Setup("the case has no fluid particles".into()).into());
+    }
+    if objects.iter().any(|o| o.moves() || o.kind == ParticleKind::Floating) {
+        return Err(GpuError::Unsupported(NO_MOVING.into()));
+    }
+    if objects.iter().any(|o| o.kind.is_solid() && matches!(o.boundary, BoundaryCondition::Mdbc(_))) {
+        return Err(GpuError::Unsupported("the gpu backend does not support mDBC walls yet (use DBC)".into()));
+    }
+    if let Integrator::Verlet { .. } = s.integrator {
+        return Err(GpuError::Unsupported("the gpu backend runs the symplectic integrator only".into()));
+    }
+    let n = particles.len();
+    let mut seen = vec![false; n];
+    for i in 0..n {
+        let id = particles.id[i] as usize;
+        if id >= n || std::mem::replace(&mut seen[id], true) {
+            return Err(SimError::Setup(format!("particle ids must be 0..{n}, each once (id {id})")).into());
+        }
+        if particles.kind[i].is_solid() != (id < rest.len()) {
+            return Err(SimError::Setup(format!(
+                "particle {id} ({:?}): boundary particles must have the ids 0..{} (their rest-frame rows), fluid particles the ids after",
+                particles.kind[i],
+                rest.len()
+            ))
+            .into());
+        }
+        let Some(o) = objects.get(particles.object[i] as usize) else {
+            return Err(SimError::Setup(format!("particle {id} belongs to object {}, which does not exist", particles.object[i])).into());
+        };
+        if o.kind != particles.kind[i] {
+            return Err(SimError::Setup(format!("particle {id} is {:?} but its object '{}' is {:?}", particles.kind[i], o.name, o.kind)).into());
+        }
+        let x = particles.pos.get(i);
+        let out = |a: usize| x[a] < s.domain_min[a] || x[a] > s.domain_max[a];
+        if out(0) || out(2) || (params.dim == Dim::Three && out(1)) {
+            return Err(SimError::Setup(format!(
+                "particle {id} of object '{}' at ({:.4}, {:.4}, {:.4}) m lies outside the domain [{:?}, {:?}]",
+                o.name, x[0], x[1], x[2], s.domain_min, s.domain_max
+            ))
+            .into());
+        }
+    }
+    Ok(())
+}
