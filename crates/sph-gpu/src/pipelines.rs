@@ -54,10 +54,8 @@ impl Pipelines {
 fn build(ctx: &GpuContext, name: &str, src: &str, common: bool) -> Result<wgpu::ComputePipeline, GpuError> {
     let source = if common { format!("{COMMON}\n{src}") } else { src.to_string() };
     let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let module = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(name),
-        source: wgpu::ShaderSource::Wgsl(source.into()),
-    });
+    let desc = wgpu::ShaderModuleDescriptor { label: Some(name), source: wgpu::ShaderSource::Wgsl(source.into()) };
+    let module = ctx.device.create_shader_module(desc);
     let pipeline = ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some(name),
         layout: None,

@@ -119,7 +119,8 @@ impl GpuSimulation {
         let gp = GpuParams::new(&params, &shape, n);
         let pipes = Pipelines::new(&ctx)?;
         let buf = Buffers::new(&ctx, n);
-        let sort = CountingSort::new(&ctx, &pipes, &buf.keys, n, gp.nbins)?;
+        // Stable order within the cells' bins (not the removal bin).
+        let sort = CountingSort::new(&ctx, &pipes, &buf.keys, n, gp.nbins, gp.nbins - 2)?;
         let dev = &ctx.device;
         let params_buf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("params"),
@@ -137,10 +138,20 @@ impl GpuSimulation {
             "reorder",
             &[&params_buf, &sort.perm, &b.pos, &b.vel, &b.cell, &b.id, &a.pos, &a.vel, &a.cell, &a.id],
         );
-        let inter = |set: &ParticleSet| {
-            group(&pipes.interaction, 0, "interaction", &[&params_buf, &sort.bins, &sort.perm, &set.pos, &set.vel, &set.cell, &set.id, &buf.ace, &buf.visc])
+        let inter = |set: &ParticleSet, direct: u32| {
+            let order = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("interaction order"),
+                contents: bytemuck::cast_slice(&[direct, 0, 0, 0]),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            group(
+                &pipes.interaction,
+                0,
+                "interaction",
+                &[&params_buf, &sort.bins, &sort.perm, &set.pos, &set.vel, &set.cell, &set.id, &buf.ace, &buf.visc, &order],
+            )
         };
-        let bg_inter = [inter(a), inter(b)];
+        let bg_inter = [inter(a, 1), inter(b, 0)];
         let bg_dt = group(&pipes.dt_reduce, 0, "dt_reduce", &[&params_buf, &a.vel, &a.id, &buf.ace, &buf.visc, &buf.status]);
         let bg_symp = group(
             &pipes.symplectic,

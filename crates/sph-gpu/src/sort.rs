@@ -18,7 +18,7 @@ struct SortParams {
     n: u32,
     nbins: u32,
     mode: u32,
-    _p: u32,
+    ordered: u32,
 }
 
 #[repr(C)]
@@ -50,8 +50,9 @@ pub struct CountingSort {
 }
 
 impl CountingSort {
-    /// Sort `n` keys (each < `nbins`) of `keys`.
-    pub fn new(ctx: &GpuContext, pipes: &Pipelines, keys: &wgpu::Buffer, n: u32, nbins: u32) -> Result<Self, GpuError> {
+    /// Sort `n` keys (each < `nbins`) of `keys`; the stable ordering covers the bins
+    /// `0..ordered` of at most 1024 elements (an insertion sort per bin, for cells).
+    pub fn new(ctx: &GpuContext, pipes: &Pipelines, keys: &wgpu::Buffer, n: u32, nbins: u32, ordered: u32) -> Result<Self, GpuError> {
         let max_groups = ctx.limits.max_compute_workgroups_per_dimension;
         for (what, count) in [("particles", n), ("bins", nbins)] {
             if groups(count) > max_groups {
@@ -81,7 +82,7 @@ impl CountingSort {
         let uniform = |label: &str, bytes: &[u8]| dev.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: bytes, usage: wgpu::BufferUsages::UNIFORM });
         let layout = pipes.counting_sort.get_bind_group_layout(0);
         let modes = [0u32, 1, 2].map(|mode| {
-            let u = uniform("sort params", bytemuck::bytes_of(&SortParams { n, nbins, mode, _p: 0 }));
+            let u = uniform("sort params", bytemuck::bytes_of(&SortParams { n, nbins, mode, ordered }));
             dev.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("counting_sort"),
                 layout: &layout,
@@ -104,7 +105,7 @@ impl CountingSort {
     }
 
     /// Record the sort: afterwards `bins[0..nbins]` holds the bin starts and `perm` the sorted
-    /// order (stable when `stable`).
+    /// order (stable within the ordered bins when `stable`).
     pub fn encode(&self, enc: &mut wgpu::CommandEncoder, pipes: &Pipelines, stable: bool) {
         enc.clear_buffer(&self.bins, 0, Some(4 * self.nbins as u64));
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("counting sort"), timestamp_writes: None });
@@ -132,7 +133,8 @@ pub fn entries<'a>(buffers: &[&'a wgpu::Buffer]) -> Vec<wgpu::BindGroupEntry<'a>
 }
 
 /// Sort `keys` (each < `nbins`) on the GPU: (bin starts, length nbins + 1 with the total last;
-/// the permutation). For tests and as the reference use of [`CountingSort`].
+/// the permutation, stable when `stable` for bins of up to 1024 keys). For tests and as the
+/// reference use of [`CountingSort`].
 pub fn sort_keys(ctx: &GpuContext, pipes: &Pipelines, keys: &[u32], nbins: u32, stable: bool) -> Result<(Vec<u32>, Vec<u32>), GpuError> {
     if let Some(k) = keys.iter().find(|&&k| k >= nbins) {
         return Err(GpuError::Failure { what: "sort_keys".into(), reason: format!("key {k} ≥ nbins = {nbins}") });
@@ -144,7 +146,7 @@ pub fn sort_keys(ctx: &GpuContext, pipes: &Pipelines, keys: &[u32], nbins: u32, 
         usage: wgpu::BufferUsages::STORAGE,
     });
     // One extra, empty bin so that the last start is the total.
-    let sort = CountingSort::new(ctx, pipes, &kb, n, nbins + 1)?;
+    let sort = CountingSort::new(ctx, pipes, &kb, n, nbins + 1, nbins)?;
     let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sort_keys") });
     sort.encode(&mut enc, pipes, stable);
     ctx.queue.submit([enc.finish()]);

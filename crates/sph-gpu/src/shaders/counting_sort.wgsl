@@ -3,14 +3,19 @@
 // (prefix_sum.wgsl then turns the counts into bin starts)
 // 1: scatter — perm[start[key] + rank] = element;
 // 2: order — each bin's elements put in ascending order, so that the result is the stable sort
-//    (deterministic, like the CPU's) whatever order the atomics gave.
+//    (deterministic, like the CPU's) whatever order the atomics gave. An insertion sort per bin,
+//    for bins of tens of elements (cells); the bins from `ordered` on, and any bin of more than
+//    MAX_ORDERED elements, are left in the atomics' order.
 
 struct SortParams {
     n: u32,
     nbins: u32,
     mode: u32,
-    _p: u32,
+    // Bins ordered by mode 2: 0..ordered.
+    ordered: u32,
 }
+
+const MAX_ORDERED: u32 = 1024u;
 
 @group(0) @binding(0) var<uniform> S: SortParams;
 @group(0) @binding(1) var<storage, read> keys: array<u32>;
@@ -31,9 +36,12 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     } else {
         // One thread per bin: insertion sort of perm[start..end].
-        if (j + 1u < S.nbins) {
+        if (j < S.ordered && j + 1u < S.nbins) {
             let start = atomicLoad(&bins[j]);
-            let end = atomicLoad(&bins[j + 1u]);
+            var end = atomicLoad(&bins[j + 1u]);
+            if (end - start > MAX_ORDERED) {
+                end = start;
+            }
             for (var a = start + 1u; a < end; a = a + 1u) {
                 let v = perm[a];
                 var b = a;

@@ -7,9 +7,9 @@
 // particles sum continuity over fluid neighbours only (Crespo et al. 2007) and get no
 // acceleration; mDBC particles are skipped (the mDBC pass sets their density).
 //
-// Particles are visited in sorted order i; `perm[i]` is the slot of their data (the identity
-// after a reorder, the sort's permutation between the symplectic stages). Rates are written at
-// the slot.
+// Particles are visited in sorted order i; their data are at slot i after a reorder (first
+// stage), at slot perm[i] between the symplectic stages (the sort's permutation). Rates are
+// written at the slot.
 
 @group(0) @binding(0) var<uniform> P: Params;
 @group(0) @binding(1) var<storage, read> bins: array<u32>;
@@ -25,6 +25,16 @@
 // max_b max(0, v_ab·r_ab)/(r² + η²), 1/s.
 @group(0) @binding(8) var<storage, read_write> visc: array<f32>;
 
+struct Order {
+    // 1: the data are in sorted order (after a reorder), perm is not read.
+    direct: u32,
+    _p0: u32,
+    _p1: u32,
+    _p2: u32,
+}
+
+@group(0) @binding(9) var<uniform> O: Order;
+
 fn lo(c: u32) -> i32 {
     return select(-1, 0, c == 0u);
 }
@@ -39,7 +49,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (i >= P.n) {
         return;
     }
-    let a = perm[i];
+    let direct = O.direct != 0u;
+    var a = i;
+    if (!direct) {
+        a = perm[i];
+    }
     let ida = idcode[a];
     let code_a = code_of(ida);
     if (is_removed(ida) || (code_a != CODE_FLUID && code_a != CODE_DBC)) {
@@ -75,7 +89,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 // r_ab = (posc_a + offset) − posc_b, offset = (cell_a − cell_b)·cs exactly.
                 let o = vec3<f32>(pa.x + -f32(dx) * cs, pa.y + -f32(dy) * cs, pa.z + -f32(dz) * cs);
                 for (var bi = start; bi < end; bi = bi + 1u) {
-                    let b = perm[bi];
+                    var b = bi;
+                    if (!direct) {
+                        b = perm[bi];
+                    }
                     let pb = pos[b];
                     let rx = o.x - pb.x;
                     let ry = o.y - pb.y;

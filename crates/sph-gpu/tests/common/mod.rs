@@ -29,3 +29,53 @@ impl Rng {
         (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
     }
 }
+
+use sph_core::boundary::BoundaryCondition;
+use sph_core::geometry::{Face, Hydrostatic, Lattice, SceneBuilder};
+use sph_core::eos::Tait;
+use sph_core::{ArtificialViscosity, DensityDiffusion, Dim, Integrator, ObjectInfo, Params, Particles, Settings};
+use sph_core::boundary::RestFrame;
+
+/// A small dam break with DBC walls: a water column at the left of an open tank, hydrostatic
+/// start. 2D: dp = 5 mm, 800 fluid particles; 3D: dp = 10 mm, 2 000 fluid particles.
+pub fn dam_break(dim: Dim, diffusion: DensityDiffusion) -> (Params, Particles, Vec<ObjectInfo>, RestFrame) {
+    let (dp, column, tank, depth) = match dim {
+        Dim::Two => (0.005, [0.1, 0.0, 0.2], [0.4, 0.0, 0.3], 0.0),
+        Dim::Three => (0.01, [0.1, 0.1, 0.2], [0.3, 0.1, 0.25], 0.1),
+    };
+    let settings = Settings {
+        dim,
+        dp,
+        rho0: 1000.0,
+        gamma: 7.0,
+        coefh: 1.2,
+        coefsound: 20.0,
+        c0: None,
+        hswl: column[2],
+        gravity: [0.0, 0.0, -9.81],
+        cfl: 0.2,
+        dt_fixed: None,
+        dt_min: None,
+        viscosity: ArtificialViscosity { alpha: 0.01, boundary_factor: 1.0 },
+        diffusion,
+        integrator: Integrator::Symplectic,
+        rho_min: 700.0,
+        rho_max: 1300.0,
+        max_removed_fraction: 1.0,
+        domain_min: [-0.05, -0.05, -0.05],
+        domain_max: [tank[0] + 0.05, depth + 0.05, tank[2] + 0.1],
+    };
+    let params = Params::new(settings);
+    let lat = Lattice::new(dp, dim);
+    let mut scene = SceneBuilder::new(lat);
+    let faces: &[Face] = match dim {
+        Dim::Two => &[Face::Bottom, Face::Left, Face::Right],
+        Dim::Three => &[Face::Bottom, Face::Left, Face::Right, Face::Front, Face::Back],
+    };
+    scene
+        .fluid("column", lat.voxel_box([0.0; 3], column), [0.0; 3])
+        .wall("tank", lat.voxel_box([0.0; 3], tank), faces, 2, BoundaryCondition::Dbc);
+    let eos = Tait::new(params.rho0, params.c0, params.gamma);
+    let sc = scene.build(params.rho0, Some(Hydrostatic { eos, g: 9.81, reach: 2.0 * params.h }));
+    (params, sc.particles, sc.objects, sc.rest)
+}

@@ -1,0 +1,53 @@
+//! What the GPU backend refuses, as error values.
+
+mod common;
+
+use sph_core::boundary::BoundaryCondition;
+use sph_core::{DensityDiffusion, Dim, ObjectInfo};
+use sph_gpu::{GpuError, GpuSimulation, NO_MOVING};
+
+#[test]
+fn floating_bodies_and_moving_walls_are_refused() {
+    let (params, particles, mut objects, rest) = common::dam_break(Dim::Two, DensityDiffusion::None);
+    objects[1] = ObjectInfo::floating("tank", BoundaryCondition::Dbc);
+    match GpuSimulation::with_context(common::context(), params, particles, objects, rest) {
+        Err(GpuError::Unsupported(m)) => assert_eq!(m, NO_MOVING),
+        Err(e) => panic!("wrong error: {e}"),
+        Ok(_) => panic!("a floating body was accepted"),
+    }
+}
+
+#[test]
+fn a_case_without_fluid_is_refused() {
+    let (params, mut particles, objects, rest) = common::dam_break(Dim::Two, DensityDiffusion::None);
+    let keep: Vec<usize> = (0..particles.len()).filter(|&i| particles.kind[i].is_solid()).collect();
+    particles.id = keep.iter().map(|&i| particles.id[i]).collect();
+    particles.kind = keep.iter().map(|&i| particles.kind[i]).collect();
+    particles.object = keep.iter().map(|&i| particles.object[i]).collect();
+    particles.rho = keep.iter().map(|&i| particles.rho[i]).collect();
+    for c in [&mut particles.pos.x, &mut particles.pos.y, &mut particles.pos.z] {
+        *c = keep.iter().map(|&i| c[i]).collect();
+    }
+    for c in [&mut particles.vel.x, &mut particles.vel.y, &mut particles.vel.z] {
+        *c = keep.iter().map(|&i| c[i]).collect();
+    }
+    let e = GpuSimulation::with_context(common::context(), params, particles, objects, rest).err().expect("no fluid accepted");
+    assert!(e.to_string().contains("no fluid"), "{e}");
+}
+
+#[test]
+fn the_download_before_a_step_is_the_input() {
+    let (params, particles, objects, rest) = common::dam_break(Dim::Three, DensityDiffusion::None);
+    let gpu = GpuSimulation::with_context(common::context(), params, particles.clone(), objects, rest).unwrap();
+    let p = gpu.particles().unwrap();
+    assert_eq!(p.len(), particles.len());
+    for i in 0..p.len() {
+        let k = particles.id.iter().position(|&v| v == p.id[i]).unwrap();
+        assert_eq!(p.rho[i], particles.rho[k]);
+        assert_eq!(p.vel.get(i), particles.vel.get(k));
+        let (a, b) = (p.pos.get(i), particles.pos.get(k));
+        assert!((0..3).all(|d| (a[d] - b[d]).abs() < 1e-8), "{a:?} vs {b:?}");
+    }
+    // Per-particle GPU memory within the goal of 120 B.
+    assert!(gpu.bytes_per_particle() <= 120.0, "{} B per particle", gpu.bytes_per_particle());
+}

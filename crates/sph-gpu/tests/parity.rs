@@ -1,0 +1,149 @@
+//! GPU against CPU (`sph_core::Simulation`, the ground truth): small 2D and 3D dam breaks with DBC
+//! walls, 200 symplectic steps, particles matched by id. Both run the same formulation in f32;
+//! they differ by rounding (summation order, fused multiply-adds, f32 cell-relative positions
+//! integrated on the GPU against f64 ones on the CPU), so the tolerances are a few times the
+//! differences reached — and a broken term (the viscosity's sign flipped, the diffusion dropped)
+//! must exceed them.
+
+mod common;
+
+use sph_core::{DensityDiffusion, Dim, Particles, Simulation};
+use sph_gpu::{BrokenTerms, GpuSimulation};
+
+const STEPS: usize = 200;
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Diff {
+    rho_max: f64,
+    rho_rms: f64,
+    vel_max: f64,
+    vel_rms: f64,
+    pos_max: f64,
+    pos_rms: f64,
+    /// max relative difference of dt over the steps.
+    dt_rel: f64,
+    /// Scales: max |v| (m/s) and max |ρ − ρ0| (kg/m³) on the CPU.
+    v_scale: f64,
+    rho_scale: f64,
+}
+
+fn sorted_by_id(p: &Particles) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..p.len()).collect();
+    idx.sort_unstable_by_key(|&i| p.id[i]);
+    idx
+}
+
+/// The CPU run: its particles after STEPS steps and its dt of every step.
+struct Reference {
+    dim: Dim,
+    diffusion: DensityDiffusion,
+    particles: Particles,
+    dts: Vec<f64>,
+}
+
+fn cpu_run(dim: Dim, diffusion: DensityDiffusion) -> Reference {
+    let (params, particles, objects, rest) = common::dam_break(dim, diffusion);
+    let mut cpu = Simulation::new(params, particles, objects, rest).unwrap();
+    let dts = (0..STEPS).map(|_| cpu.step().unwrap().dt).collect();
+    Reference { dim, diffusion, particles: cpu.particles().clone(), dts }
+}
+
+fn gpu_against(r: &Reference, broken: BrokenTerms) -> Diff {
+    let (dim, diffusion) = (r.dim, r.diffusion);
+    let (params, particles, objects, rest) = common::dam_break(dim, diffusion);
+    let mut gpu = GpuSimulation::with_context(common::context(), params, particles, objects, rest).unwrap();
+    gpu.break_terms(broken);
+    let mut d = Diff::default();
+    for &dc in &r.dts {
+        let dg = gpu.step().unwrap();
+        d.dt_rel = d.dt_rel.max((dg - dc).abs() / dc);
+    }
+    let c = &r.particles;
+    let g = gpu.particles().unwrap();
+    assert_eq!(c.len(), g.len(), "particle counts (removals) differ");
+    let ci = sorted_by_id(c);
+    let (mut s_rho, mut s_vel, mut s_pos) = (0.0, 0.0, 0.0);
+    for (k, &i) in ci.iter().enumerate() {
+        assert_eq!(c.id[i], g.id[k]);
+        let dr = (c.rho[i] as f64 - g.rho[k] as f64).abs();
+        let (vc, vg) = (c.vel.get(i), g.vel.get(k));
+        let dv = (0..3).map(|a| (vc[a] as f64 - vg[a] as f64).powi(2)).sum::<f64>().sqrt();
+        let (xc, xg) = (c.pos.get(i), g.pos.get(k));
+        let dx = (0..3).map(|a| (xc[a] - xg[a]).powi(2)).sum::<f64>().sqrt();
+        d.rho_max = d.rho_max.max(dr);
+        d.vel_max = d.vel_max.max(dv);
+        d.pos_max = d.pos_max.max(dx);
+        s_rho += dr * dr;
+        s_vel += dv * dv;
+        s_pos += dx * dx;
+        d.v_scale = d.v_scale.max((0..3).map(|a| (vc[a] as f64).powi(2)).sum::<f64>().sqrt());
+        d.rho_scale = d.rho_scale.max((c.rho[i] as f64 - 1000.0).abs());
+    }
+    let n = ci.len() as f64;
+    d.rho_rms = (s_rho / n).sqrt();
+    d.vel_rms = (s_vel / n).sqrt();
+    d.pos_rms = (s_pos / n).sqrt();
+    eprintln!("{dim:?} {diffusion:?} {broken:?}: {d:?} ({} particles)", ci.len());
+    d
+}
+
+
+/// The parity check: every difference below its tolerance, about ten times the largest reached
+/// in 2D and 3D with either diffusion (lavapipe, 200 steps): ρ 1.0e-3 / 1.2e-4 kg/m³ (max / rms),
+/// v 2.1e-5 / 2.3e-6 m/s, x 1.2e-7 / 1.6e-8 m, dt 6.6e-7 relative.
+fn check(d: &Diff) -> Result<(), String> {
+    let limits = [
+        ("max |Δρ| (kg/m³)", d.rho_max, 1e-2),
+        ("rms |Δρ| (kg/m³)", d.rho_rms, 1e-3),
+        ("max |Δv| (m/s)", d.vel_max, 2e-4),
+        ("rms |Δv| (m/s)", d.vel_rms, 2e-5),
+        ("max |Δx| (m)", d.pos_max, 1e-6),
+        ("rms |Δx| (m)", d.pos_rms, 2e-7),
+        ("max relative Δdt", d.dt_rel, 1e-5),
+    ];
+    let over: Vec<String> = limits.iter().filter(|l| !(l.1 <= l.2)).map(|l| format!("{} = {:.3e} > {:.0e}", l.0, l.1, l.2)).collect();
+    if over.is_empty() {
+        Ok(())
+    } else {
+        Err(over.join(", "))
+    }
+}
+
+fn assert_parity(dim: Dim, diffusion: DensityDiffusion) {
+    let r = cpu_run(dim, diffusion);
+    let d = gpu_against(&r, BrokenTerms::default());
+    check(&d).unwrap_or_else(|e| panic!("GPU and CPU differ, {dim:?} {diffusion:?}: {e}"));
+    // The run did something: the flow is well under way.
+    assert!(d.v_scale > 0.2, "max |v| = {} m/s", d.v_scale);
+}
+
+#[test]
+fn dam_break_2d_molteni_matches_the_cpu() {
+    assert_parity(Dim::Two, DensityDiffusion::Molteni { delta: 0.1 });
+}
+
+#[test]
+fn dam_break_2d_fourtakas_matches_the_cpu() {
+    assert_parity(Dim::Two, DensityDiffusion::Fourtakas { delta: 0.1 });
+}
+
+#[test]
+fn dam_break_3d_molteni_matches_the_cpu() {
+    assert_parity(Dim::Three, DensityDiffusion::Molteni { delta: 0.1 });
+}
+
+/// The check is tight enough to catch a wrong sign or a missing term: each broken on purpose
+/// fails it, by orders of magnitude.
+#[test]
+fn a_broken_term_fails_the_parity_check() {
+    let r = cpu_run(Dim::Two, DensityDiffusion::Molteni { delta: 0.1 });
+    for broken in [
+        BrokenTerms { flip_viscosity: true, drop_diffusion: false },
+        BrokenTerms { flip_viscosity: false, drop_diffusion: true },
+    ] {
+        let d = gpu_against(&r, broken);
+        let e = check(&d).expect_err(&format!("{broken:?} passed the parity check: {d:?}"));
+        eprintln!("{broken:?} fails as it must: {e}");
+        assert!(d.vel_max > 100.0 * 2e-4 && d.rho_max > 10.0 * 1e-2, "{broken:?} only just fails: {d:?}");
+    }
+}
