@@ -3,13 +3,17 @@
 //!
 //! - [`case`]: case files (TOML) → validated → a [`sph_core::Simulation`] with its gauges;
 //! - [`run`]: the run loop (gauges, snapshots, progress, summary);
-//! - [`output`]: the HDF5 file of a run and its XDMF sidecar.
+//! - [`output`]: the HDF5 file of a run and its XDMF sidecar;
+//! - [`gpu_run`]: a case run on the GPU backend (`sph-gpu`), `debris-sph run --backend gpu`.
 //!
-//! The physics lives in the `sph-core` crate, re-exported as [`sph_core`].
+//! The physics lives in the `sph-core` crate, re-exported as [`sph_core`]; its GPU version in
+//! `sph-gpu`, re-exported as [`sph_gpu`].
 
 pub mod case;
 pub mod convergence;
+pub mod gpu_run;
 pub mod output;
 pub mod run;
 
 pub use sph_core;
+pub use sph_gpu;

@@ -28,6 +28,10 @@ enum Command {
         /// Do not write particle snapshots (gauges and statistics only).
         #[arg(long)]
         no_snapshots: bool,
+        /// Where the steps run: `cpu` (sph-core), or `gpu` (sph-gpu through Vulkan: symplectic,
+        /// DBC walls; writes the final particles as CSV, no gauges or snapshots yet).
+        #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+        backend: Backend,
     },
     /// Print particle counts, h, c0, the first dt, memory and an estimated run time, without running.
     Info {
@@ -46,6 +50,12 @@ enum Command {
     /// Run a family of cases and tabulate them.
     #[command(subcommand)]
     Study(Study),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Backend {
+    Cpu,
+    Gpu,
 }
 
 #[derive(Subcommand)]
@@ -115,7 +125,8 @@ impl CaseArgs {
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { case, out, no_snapshots } => cmd_run(&case, out, no_snapshots),
+        Command::Run { case, out, no_snapshots, backend: Backend::Cpu } => cmd_run(&case, out, no_snapshots),
+        Command::Run { case, out, backend: Backend::Gpu, .. } => cmd_run_gpu(&case, out),
         Command::Info { case } => cmd_info(&case),
         Command::Report { run, out } => cmd_report(&run, out),
         Command::Study(Study::Positions { case, structure, out }) => cmd_study_positions(&case, &structure, out),
@@ -165,6 +176,31 @@ fn cmd_run(args: &CaseArgs, out: Option<PathBuf>, no_snapshots: bool) -> Result<
             Err(anyhow::Error::new(failure).context(format!("the run of {} stopped", case.origin)))
         }
     }
+}
+
+fn cmd_run_gpu(args: &CaseArgs, out: Option<PathBuf>) -> Result<()> {
+    let case = args.load()?;
+    let out_dir = out.unwrap_or_else(|| run::default_out_dir(&case));
+    let t_end = case.file.time.t_end;
+    let bar = ProgressBar::new((t_end * 1e6).round() as u64);
+    bar.set_style(ProgressStyle::with_template("{spinner} [{bar:30}] {percent:>3}% {msg}  ETA {eta}").expect("valid template").progress_chars("=> "));
+    eprintln!("debris-sph: running {} on the GPU backend → {}", case.origin, out_dir.display());
+    let result = debris_sph::gpu_run::run_gpu(&case, &out_dir, &mut |t, steps| {
+        bar.set_position((t * 1e6).round() as u64);
+        bar.set_message(format!("t = {t:.4}/{t_end:.4} s  {steps} steps"));
+    });
+    bar.finish_and_clear();
+    let s = result.with_context(|| format!("the GPU run of {} stopped", case.origin))?;
+    println!("case            {}", s.case_name);
+    println!("device          {}", s.device);
+    println!("particles       {} ({:.0} B/particle on the GPU)", s.particles, s.bytes_per_particle);
+    println!("simulated       {:.6} s in {} steps", s.sim_time, s.steps);
+    println!("wall time       {:.2} s", s.wall_s);
+    println!("throughput      {:.3e} particle-steps/s", s.particle_steps as f64 / s.wall_s.max(1e-12));
+    println!("removed         {} fluid particles", s.removed);
+    println!("dt clamped      {} steps at dt_min", s.dt_clamped);
+    println!("output          {} (final particles; the gpu backend writes no gauges or snapshots yet)", s.output.display());
+    Ok(())
 }
 
 /// The report script, shared with the Python package (`python -m debris_sph.report`).

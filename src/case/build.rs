@@ -6,11 +6,12 @@ use super::schema::{AngleUnit, BoundaryName, DiffusionName, Fill, IntegratorName
 use super::validate::{faces, lattice};
 use super::{item_key, key, Case, CaseError};
 use sph_core::boundary::motion::{Motion, TimeSeries};
-use sph_core::boundary::{BoundaryCondition, Slip};
+use coupling::BodySpec;
+use sph_core::boundary::{BoundaryCondition, RestFrame, Slip};
 use sph_core::eos::Tait;
 use sph_core::geometry::{Hydrostatic, Scene, SceneBuilder};
 use sph_core::measure::gauges::DepthGauge;
-use sph_core::{ArtificialViscosity, DensityDiffusion, Dim, Integrator, Params, Settings, Simulation};
+use sph_core::{ArtificialViscosity, DensityDiffusion, Dim, Integrator, ObjectInfo, Params, Particles, Settings, Simulation};
 
 /// What a gauge measures.
 #[derive(Clone, Debug, PartialEq)]
@@ -56,9 +57,50 @@ pub struct BuiltCase {
     pub gauge_interval: f64,
 }
 
+/// A case turned into the inputs of a simulation (of `Simulation::new`, or another backend's),
+/// before the simulation is built.
+pub struct CaseInputs {
+    pub params: Params,
+    pub particles: Particles,
+    pub objects: Vec<ObjectInfo>,
+    pub rest: RestFrame,
+    pub gauges: Vec<GaugeDef>,
+    pub summaries: Vec<ObjectSummary>,
+    /// s.
+    pub t_end: f64,
+    /// s.
+    pub output_interval: f64,
+    /// s.
+    pub gauge_interval: f64,
+    body_specs: Vec<BodySpec>,
+    motions: Vec<Option<Motion>>,
+}
+
+impl CaseInputs {
+    /// The case has floating bodies (which need the rigid-body coupling).
+    pub fn has_bodies(&self) -> bool {
+        !self.body_specs.is_empty()
+    }
+}
+
 impl Case {
     /// Generate the particles and build the simulation.
     pub fn build(&self) -> Result<BuiltCase, CaseError> {
+        let CaseInputs { params, particles, objects, rest, gauges, summaries, t_end, output_interval, gauge_interval, body_specs, motions } =
+            self.build_inputs()?;
+        let object_names: Vec<String> = objects.iter().map(|o| o.name.clone()).collect();
+        let mut simulation = Simulation::new(params, particles, objects, rest).map_err(|e| self.error_at(&key(&["fluid"]), e.to_string()))?;
+        // No rapier code at all without bodies.
+        if !body_specs.is_empty() {
+            let world = coupling::RigidBodies::new(self.world_spec(body_specs, motions, object_names)).map_err(|e| self.error_at(&key(&["body"]), e))?;
+            simulation.set_body_dynamics(Box::new(world)).map_err(|e| self.error_at(&key(&["body"]), e.to_string()))?;
+        }
+        Ok(BuiltCase { simulation, gauges, objects: summaries, t_end, output_interval, gauge_interval })
+    }
+
+    /// Generate the particles, parameters, objects and gauges: what [`Case::build`] builds the
+    /// simulation from.
+    pub fn build_inputs(&self) -> Result<CaseInputs, CaseError> {
         let f = &self.file;
         let dim = if f.dimensions == 2 { Dim::Two } else { Dim::Three };
         let lat = lattice(f);
@@ -162,20 +204,18 @@ impl Case {
             gauges.push(GaugeDef { name: fg.name.clone(), kind: GaugeKind::Force { object: index_of(&fg.object), region } });
         }
 
-        let object_names: Vec<String> = objects.iter().map(|o| o.name.clone()).collect();
-        let mut simulation = Simulation::new(params, particles, objects, rest).map_err(|e| self.error_at(&key(&["fluid"]), e.to_string()))?;
-        // No rapier code at all without bodies.
-        if !body_specs.is_empty() {
-            let world = coupling::RigidBodies::new(self.world_spec(body_specs, motions, object_names)).map_err(|e| self.error_at(&key(&["body"]), e))?;
-            simulation.set_body_dynamics(Box::new(world)).map_err(|e| self.error_at(&key(&["body"]), e.to_string()))?;
-        }
-        Ok(BuiltCase {
-            simulation,
+        Ok(CaseInputs {
+            params,
+            particles,
+            objects,
+            rest,
             gauges,
-            objects: summaries,
+            summaries,
             t_end: f.time.t_end,
             output_interval: f.time.output_interval.unwrap_or(f.time.t_end / 20.0),
             gauge_interval: f.time.gauge_interval,
+            body_specs,
+            motions,
         })
     }
 

@@ -12,7 +12,7 @@ mod bodies;
 mod override_key;
 pub use override_key::parse_path;
 
-pub use build::{BuiltCase, GaugeDef, GaugeKind, ObjectSummary};
+pub use build::{BuiltCase, CaseInputs, GaugeDef, GaugeKind, ObjectSummary};
 pub use schema::CaseFile;
 
 use locate::Key;

@@ -53,9 +53,10 @@ pub struct GpuParams {
     pub ext_x: f32,
     pub ext_y: f32,
     pub ext_z: f32,
-    pub _p3: f32,
-    pub _p4: f32,
+    pub alpha_d: f32,
+    pub dp: f32,
     pub _p5: f32,
+    pub _p6: f32,
 }
 
 impl GpuParams {
@@ -113,6 +114,8 @@ impl GpuParams {
             ext_x: (s.domain_max[0] - s.domain_min[0]) as f32,
             ext_y: (s.domain_max[1] - s.domain_min[1]) as f32,
             ext_z: (s.domain_max[2] - s.domain_min[2]) as f32,
+            alpha_d: alpha_d as f32,
+            dp: p.dp as f32,
             ..Default::default()
         }
     }

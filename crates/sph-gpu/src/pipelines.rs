@@ -8,7 +8,7 @@ use crate::error::GpuError;
 const COMMON: &str = include_str!("shaders/common.wgsl");
 
 /// (name, source, needs common.wgsl)
-const SHADERS: [(&str, &str, bool); 7] = [
+const SHADERS: [(&str, &str, bool); 8] = [
     ("cell_keys", include_str!("shaders/cell_keys.wgsl"), true),
     ("counting_sort", include_str!("shaders/counting_sort.wgsl"), false),
     ("prefix_sum", include_str!("shaders/prefix_sum.wgsl"), false),
@@ -16,6 +16,7 @@ const SHADERS: [(&str, &str, bool); 7] = [
     ("interaction", include_str!("shaders/interaction.wgsl"), true),
     ("dt_reduce", include_str!("shaders/dt_reduce.wgsl"), true),
     ("symplectic", include_str!("shaders/symplectic.wgsl"), true),
+    ("mdbc", include_str!("shaders/mdbc.wgsl"), true),
 ];
 
 pub struct Pipelines {
@@ -26,6 +27,7 @@ pub struct Pipelines {
     pub interaction: wgpu::ComputePipeline,
     pub dt_reduce: wgpu::ComputePipeline,
     pub symplectic: wgpu::ComputePipeline,
+    pub mdbc: wgpu::ComputePipeline,
 }
 
 /// Threads per workgroup of the per-particle passes (`WG` in the shaders).
@@ -47,6 +49,7 @@ impl Pipelines {
             interaction: next(),
             dt_reduce: next(),
             symplectic: next(),
+            mdbc: next(),
         })
     }
 }

@@ -1,9 +1,9 @@
-//! `GpuSimulation`: sph-core's `Simulation` (symplectic scheme, DBC walls) with the particle
-//! data on the GPU. One step is one command submission:
+//! `GpuSimulation`: sph-core's `Simulation` (symplectic scheme, DBC and mDBC walls) with the
+//! particle data on the GPU. One step is one command submission:
 //!
-//! cell keys → counting sort → reorder (set B → A) → interaction (A) → dt maxima → predictor
-//! (A → B) → cell keys → counting sort (the permutation only) → interaction (B through the
-//! permutation) → corrector (A, B → B) → copy the status words back.
+//! cell keys → counting sort → reorder (set B → A) → mDBC + interaction (A) → dt maxima →
+//! predictor (A → B) → cell keys → counting sort (the permutation only) → mDBC + interaction (B
+//! through the permutation) → corrector (A, B → B) → copy the status words back.
 //!
 //! The symplectic state n is set A itself, so that no state is copied between the stages; the
 //! second stage reads the working set through the sort's permutation instead of reordering it
@@ -16,7 +16,7 @@ use crate::error::{GpuError, NO_MOVING};
 use crate::params::GpuParams;
 use crate::pipelines::{groups, Pipelines};
 use crate::sort::{entries, CountingSort};
-use sph_core::boundary::{BoundaryCondition, RestFrame};
+use sph_core::boundary::{BoundaryCondition, RestFrame, Slip};
 use sph_core::eos::Tait;
 use sph_core::neighbours::GridShape;
 use sph_core::soa::Soa3;
@@ -83,6 +83,11 @@ pub struct GpuSimulation {
     bg_dt: wgpu::BindGroup,
     bg_symp: wgpu::BindGroup,
     bg_stage: [wgpu::BindGroup; 2],
+    /// The mDBC pass on set A (first stage) and on B through the permutation (second).
+    bg_mdbc: [wgpu::BindGroup; 2],
+    any_mdbc: bool,
+    /// Ghost vectors and normals of the boundary particles (by id).
+    wall_bytes: u64,
     time: f64,
     stats: GpuStats,
     /// Order each cell's particles by slot after the sort (deterministic runs).
@@ -152,6 +157,40 @@ impl GpuSimulation {
             )
         };
         let bg_inter = [inter(a, 1), inter(b, 0)];
+        // mDBC: per boundary id, the ghost vector with the slip mode, and the normal.
+        let any_mdbc = objects.iter().any(|o| o.kind.is_solid() && matches!(o.boundary, BoundaryCondition::Mdbc(_)));
+        let mut wall = vec![[0.0f32; 4]; 2 * if any_mdbc { rest.len().max(1) } else { 1 }];
+        if any_mdbc {
+            for i in 0..particles.len() {
+                let id = particles.id[i] as usize;
+                if let (true, BoundaryCondition::Mdbc(slip)) = (particles.kind[i].is_solid(), objects[particles.object[i] as usize].boundary) {
+                    let g = rest.ghost.get(id);
+                    let nrm = rest.normal.get(id);
+                    let mode = match slip {
+                        Slip::Vel0 => 0.0,
+                        Slip::NoSlip => 1.0,
+                        Slip::FreeSlip => 2.0,
+                    };
+                    wall[2 * id] = [g[0], g[1], g[2], mode];
+                    wall[2 * id + 1] = [nrm[0], nrm[1], nrm[2], 0.0];
+                }
+            }
+        }
+        let wall_buf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("mdbc wall vectors"),
+            contents: bytemuck::cast_slice(&wall),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let wall_bytes = if any_mdbc { 16 * wall.len() as u64 } else { 0 };
+        let mdbc_group = |set: &ParticleSet, direct: u32| {
+            let order = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("mdbc order"),
+                contents: bytemuck::cast_slice(&[direct, 0, 0, 0]),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            group(&pipes.mdbc, 0, "mdbc", &[&params_buf, &sort.bins, &sort.perm, &set.pos, &set.vel, &set.cell, &set.id, &wall_buf, &order])
+        };
+        let bg_mdbc = [mdbc_group(a, 1), mdbc_group(b, 0)];
         let bg_dt = group(&pipes.dt_reduce, 0, "dt_reduce", &[&params_buf, &a.vel, &a.id, &buf.ace, &buf.visc, &buf.status]);
         let bg_symp = group(
             &pipes.symplectic,
@@ -218,6 +257,9 @@ impl GpuSimulation {
             bg_dt,
             bg_symp,
             bg_stage,
+            bg_mdbc,
+            any_mdbc,
+            wall_bytes,
             time: 0.0,
             stats,
             stable: true,
@@ -278,6 +320,9 @@ impl GpuSimulation {
         v.push(("sort.rank".into(), 4 * n, true));
         v.push(("sort.perm".into(), 4 * n, true));
         v.push(("sort.bins (cell starts and prefix-sum levels)".into(), self.sort.bins_bytes, false));
+        if self.any_mdbc {
+            v.push(("mdbc wall vectors (boundary particles)".into(), self.wall_bytes, true));
+        }
         v.push(("params + stage uniforms".into(), (std::mem::size_of::<GpuParams>() + 32) as u64, false));
         v
     }
@@ -364,8 +409,14 @@ impl GpuSimulation {
         }
     }
 
+    /// The mDBC pass (when any wall uses mDBC), then the interaction, on set A (0) or B (1).
     fn encode_interaction(&self, enc: &mut wgpu::CommandEncoder, set: usize) {
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("interaction"), timestamp_writes: None });
+        if self.any_mdbc {
+            pass.set_pipeline(&self.pipes.mdbc);
+            pass.set_bind_group(0, &self.bg_mdbc[set], &[]);
+            pass.dispatch_workgroups(groups(self.n), 1, 1);
+        }
         pass.set_pipeline(&self.pipes.interaction);
         pass.set_bind_group(0, &self.bg_inter[set], &[]);
         pass.dispatch_workgroups(groups(self.n), 1, 1);
@@ -466,9 +517,6 @@ fn validate(params: &Params, particles: &Particles, objects: &[ObjectInfo], rest
     }
     if objects.iter().any(|o| o.moves() || o.kind == ParticleKind::Floating) {
         return Err(GpuError::Unsupported(NO_MOVING.into()));
-    }
-    if objects.iter().any(|o| o.kind.is_solid() && matches!(o.boundary, BoundaryCondition::Mdbc(_))) {
-        return Err(GpuError::Unsupported("the gpu backend does not support mDBC walls yet (use DBC)".into()));
     }
     if let Integrator::Verlet { .. } = s.integrator {
         return Err(GpuError::Unsupported("the gpu backend runs the symplectic integrator only".into()));

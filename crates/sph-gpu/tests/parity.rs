@@ -7,6 +7,7 @@
 
 mod common;
 
+use sph_core::boundary::{BoundaryCondition, Slip};
 use sph_core::{DensityDiffusion, Dim, Particles, Simulation};
 use sph_gpu::{BrokenTerms, GpuSimulation};
 
@@ -37,20 +38,21 @@ fn sorted_by_id(p: &Particles) -> Vec<usize> {
 struct Reference {
     dim: Dim,
     diffusion: DensityDiffusion,
+    walls: BoundaryCondition,
     particles: Particles,
     dts: Vec<f64>,
 }
 
-fn cpu_run(dim: Dim, diffusion: DensityDiffusion) -> Reference {
-    let (params, particles, objects, rest) = common::dam_break(dim, diffusion);
+fn cpu_run(dim: Dim, diffusion: DensityDiffusion, walls: BoundaryCondition) -> Reference {
+    let (params, particles, objects, rest) = common::dam_break_with(dim, diffusion, walls);
     let mut cpu = Simulation::new(params, particles, objects, rest).unwrap();
     let dts = (0..STEPS).map(|_| cpu.step().unwrap().dt).collect();
-    Reference { dim, diffusion, particles: cpu.particles().clone(), dts }
+    Reference { dim, diffusion, walls, particles: cpu.particles().clone(), dts }
 }
 
 fn gpu_against(r: &Reference, broken: BrokenTerms) -> Diff {
     let (dim, diffusion) = (r.dim, r.diffusion);
-    let (params, particles, objects, rest) = common::dam_break(dim, diffusion);
+    let (params, particles, objects, rest) = common::dam_break_with(dim, diffusion, r.walls);
     let mut gpu = GpuSimulation::with_context(common::context(), params, particles, objects, rest).unwrap();
     gpu.break_terms(broken);
     let mut d = Diff::default();
@@ -83,7 +85,7 @@ fn gpu_against(r: &Reference, broken: BrokenTerms) -> Diff {
     d.rho_rms = (s_rho / n).sqrt();
     d.vel_rms = (s_vel / n).sqrt();
     d.pos_rms = (s_pos / n).sqrt();
-    eprintln!("{dim:?} {diffusion:?} {broken:?}: {d:?} ({} particles)", ci.len());
+    eprintln!("{dim:?} {diffusion:?} {:?} {broken:?}: {d:?} ({} particles)", r.walls, ci.len());
     d
 }
 
@@ -109,34 +111,49 @@ fn check(d: &Diff) -> Result<(), String> {
     }
 }
 
-fn assert_parity(dim: Dim, diffusion: DensityDiffusion) {
-    let r = cpu_run(dim, diffusion);
+fn assert_parity(dim: Dim, diffusion: DensityDiffusion, walls: BoundaryCondition) {
+    let r = cpu_run(dim, diffusion, walls);
     let d = gpu_against(&r, BrokenTerms::default());
-    check(&d).unwrap_or_else(|e| panic!("GPU and CPU differ, {dim:?} {diffusion:?}: {e}"));
+    check(&d).unwrap_or_else(|e| panic!("GPU and CPU differ, {dim:?} {diffusion:?} {walls:?}: {e}"));
     // The run did something: the flow is well under way.
     assert!(d.v_scale > 0.2, "max |v| = {} m/s", d.v_scale);
 }
 
 #[test]
 fn dam_break_2d_molteni_matches_the_cpu() {
-    assert_parity(Dim::Two, DensityDiffusion::Molteni { delta: 0.1 });
+    assert_parity(Dim::Two, DensityDiffusion::Molteni { delta: 0.1 }, BoundaryCondition::Dbc);
 }
 
 #[test]
 fn dam_break_2d_fourtakas_matches_the_cpu() {
-    assert_parity(Dim::Two, DensityDiffusion::Fourtakas { delta: 0.1 });
+    assert_parity(Dim::Two, DensityDiffusion::Fourtakas { delta: 0.1 }, BoundaryCondition::Dbc);
 }
 
 #[test]
 fn dam_break_3d_molteni_matches_the_cpu() {
-    assert_parity(Dim::Three, DensityDiffusion::Molteni { delta: 0.1 });
+    assert_parity(Dim::Three, DensityDiffusion::Molteni { delta: 0.1 }, BoundaryCondition::Dbc);
+}
+
+#[test]
+fn dam_break_2d_mdbc_vel0_matches_the_cpu() {
+    assert_parity(Dim::Two, DensityDiffusion::Fourtakas { delta: 0.1 }, BoundaryCondition::Mdbc(Slip::Vel0));
+}
+
+#[test]
+fn dam_break_2d_mdbc_noslip_matches_the_cpu() {
+    assert_parity(Dim::Two, DensityDiffusion::Fourtakas { delta: 0.1 }, BoundaryCondition::Mdbc(Slip::NoSlip));
+}
+
+#[test]
+fn dam_break_3d_mdbc_noslip_matches_the_cpu() {
+    assert_parity(Dim::Three, DensityDiffusion::Fourtakas { delta: 0.1 }, BoundaryCondition::Mdbc(Slip::NoSlip));
 }
 
 /// The check is tight enough to catch a wrong sign or a missing term: each broken on purpose
 /// fails it, by orders of magnitude.
 #[test]
 fn a_broken_term_fails_the_parity_check() {
-    let r = cpu_run(Dim::Two, DensityDiffusion::Molteni { delta: 0.1 });
+    let r = cpu_run(Dim::Two, DensityDiffusion::Molteni { delta: 0.1 }, BoundaryCondition::Dbc);
     for broken in [
         BrokenTerms { flip_viscosity: true, drop_diffusion: false },
         BrokenTerms { flip_viscosity: false, drop_diffusion: true },
@@ -146,4 +163,22 @@ fn a_broken_term_fails_the_parity_check() {
         eprintln!("{broken:?} fails as it must: {e}");
         assert!(d.vel_max > 100.0 * 2e-4 && d.rho_max > 10.0 * 1e-2, "{broken:?} only just fails: {d:?}");
     }
+}
+
+/// The stable order within cells makes a run deterministic: two runs give the same bits.
+#[test]
+fn two_runs_give_the_same_bits() {
+    let run = || {
+        let (params, particles, objects, rest) = common::dam_break(Dim::Two, DensityDiffusion::Molteni { delta: 0.1 });
+        let mut gpu = GpuSimulation::with_context(common::context(), params, particles, objects, rest).unwrap();
+        let dts: Vec<f64> = (0..50).map(|_| gpu.step().unwrap()).collect();
+        (dts, gpu.particles().unwrap())
+    };
+    let (d1, p1) = run();
+    let (d2, p2) = run();
+    assert_eq!(d1, d2);
+    assert_eq!(p1.id, p2.id);
+    assert_eq!(p1.rho, p2.rho);
+    assert_eq!(p1.vel, p2.vel);
+    assert_eq!(p1.pos, p2.pos);
 }

@@ -58,7 +58,11 @@ struct Params {
     ext_x: f32,
     ext_y: f32,
     ext_z: f32,
-    _p3: f32,
+    // Wendland α_D, and dp, m (mdbc.wgsl).
+    alpha_d: f32,
+    dp: f32,
+    _p5: f32,
+    _p6: f32,
 }
 
 const WG: u32 = 256u;

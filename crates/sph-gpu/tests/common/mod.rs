@@ -39,6 +39,11 @@ use sph_core::boundary::RestFrame;
 /// A small dam break with DBC walls: a water column at the left of an open tank, hydrostatic
 /// start. 2D: dp = 5 mm, 800 fluid particles; 3D: dp = 10 mm, 2 000 fluid particles.
 pub fn dam_break(dim: Dim, diffusion: DensityDiffusion) -> (Params, Particles, Vec<ObjectInfo>, RestFrame) {
+    dam_break_with(dim, diffusion, BoundaryCondition::Dbc)
+}
+
+/// [`dam_break`] with the walls' boundary condition chosen.
+pub fn dam_break_with(dim: Dim, diffusion: DensityDiffusion, walls: BoundaryCondition) -> (Params, Particles, Vec<ObjectInfo>, RestFrame) {
     let (dp, column, tank, depth) = match dim {
         Dim::Two => (0.005, [0.1, 0.0, 0.2], [0.4, 0.0, 0.3], 0.0),
         Dim::Three => (0.01, [0.1, 0.1, 0.2], [0.3, 0.1, 0.25], 0.1),
@@ -74,7 +79,7 @@ pub fn dam_break(dim: Dim, diffusion: DensityDiffusion) -> (Params, Particles, V
     };
     scene
         .fluid("column", lat.voxel_box([0.0; 3], column), [0.0; 3])
-        .wall("tank", lat.voxel_box([0.0; 3], tank), faces, 2, BoundaryCondition::Dbc);
+        .wall("tank", lat.voxel_box([0.0; 3], tank), faces, 2, walls);
     let eos = Tait::new(params.rho0, params.c0, params.gamma);
     let sc = scene.build(params.rho0, Some(Hydrostatic { eos, g: 9.81, reach: 2.0 * params.h }));
     (params, sc.particles, sc.objects, sc.rest)
