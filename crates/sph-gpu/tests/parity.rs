@@ -90,18 +90,25 @@ fn gpu_against(r: &Reference, broken: BrokenTerms) -> Diff {
 }
 
 
-/// The parity check: every difference below its tolerance, about ten times the largest reached
-/// in 2D and 3D with either diffusion (lavapipe, 200 steps): ρ 1.0e-3 / 1.2e-4 kg/m³ (max / rms),
-/// v 2.1e-5 / 2.3e-6 m/s, x 1.2e-7 / 1.6e-8 m, dt 6.6e-7 relative.
+/// Tolerances of the parity check: (max, rms) of |Δρ| (kg/m³), |Δv| (m/s), |Δx| (m), and the
+/// largest relative Δdt. About five to ten times the largest differences reached on lavapipe over
+/// the cases below (ρ 4.4e-3 / 2.8e-4, v 2.1e-5 / 2.4e-6, x 4.8e-7 / 3.4e-8, dt 6.6e-7: the 3D
+/// mDBC run), so that other CPUs' roundings pass; a broken term exceeds them 30 to 200 times.
+const TOL_RHO: (f64, f64) = (2e-2, 2e-3);
+const TOL_VEL: (f64, f64) = (2e-4, 2e-5);
+const TOL_POS: (f64, f64) = (2e-6, 2e-7);
+const TOL_DT: f64 = 1e-5;
+
+/// The parity check: every difference below its tolerance.
 fn check(d: &Diff) -> Result<(), String> {
     let limits = [
-        ("max |Δρ| (kg/m³)", d.rho_max, 1e-2),
-        ("rms |Δρ| (kg/m³)", d.rho_rms, 1e-3),
-        ("max |Δv| (m/s)", d.vel_max, 2e-4),
-        ("rms |Δv| (m/s)", d.vel_rms, 2e-5),
-        ("max |Δx| (m)", d.pos_max, 1e-6),
-        ("rms |Δx| (m)", d.pos_rms, 2e-7),
-        ("max relative Δdt", d.dt_rel, 1e-5),
+        ("max |Δρ| (kg/m³)", d.rho_max, TOL_RHO.0),
+        ("rms |Δρ| (kg/m³)", d.rho_rms, TOL_RHO.1),
+        ("max |Δv| (m/s)", d.vel_max, TOL_VEL.0),
+        ("rms |Δv| (m/s)", d.vel_rms, TOL_VEL.1),
+        ("max |Δx| (m)", d.pos_max, TOL_POS.0),
+        ("rms |Δx| (m)", d.pos_rms, TOL_POS.1),
+        ("max relative Δdt", d.dt_rel, TOL_DT),
     ];
     let over: Vec<String> = limits.iter().filter(|l| !(l.1 <= l.2)).map(|l| format!("{} = {:.3e} > {:.0e}", l.0, l.1, l.2)).collect();
     if over.is_empty() {
@@ -161,7 +168,7 @@ fn a_broken_term_fails_the_parity_check() {
         let d = gpu_against(&r, broken);
         let e = check(&d).expect_err(&format!("{broken:?} passed the parity check: {d:?}"));
         eprintln!("{broken:?} fails as it must: {e}");
-        assert!(d.vel_max > 100.0 * 2e-4 && d.rho_max > 10.0 * 1e-2, "{broken:?} only just fails: {d:?}");
+        assert!(d.vel_max > 100.0 * TOL_VEL.0 && d.rho_max > 10.0 * TOL_RHO.0, "{broken:?} only just fails: {d:?}");
     }
 }
 
