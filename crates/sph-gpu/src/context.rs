@@ -30,14 +30,18 @@ impl GpuContext {
         let adapter = match instance.request_adapter(&options).await {
             Ok(a) => a,
             Err(e) => {
-                let mut seen: Vec<String> = Vec::new();
-                for b in [wgpu::Backends::VULKAN, wgpu::Backends::all()] {
-                    for a in instance.enumerate_adapters(b).await {
+                // What there is on the other backends, for the message.
+                let mut all = wgpu::InstanceDescriptor::new_without_display_handle();
+                all.backends = wgpu::Backends::all();
+                let seen = wgpu::Instance::new(all)
+                    .enumerate_adapters(wgpu::Backends::all())
+                    .await
+                    .iter()
+                    .map(|a| {
                         let i = a.get_info();
-                        seen.push(format!("{} ({:?}, {:?})", i.name, i.backend, i.device_type));
-                    }
-                }
-                seen.dedup();
+                        format!("{} ({:?}, {:?})", i.name, i.backend, i.device_type)
+                    })
+                    .collect();
                 return Err(GpuError::NoAdapter { adapters: seen, reason: Some(e.to_string()) });
             }
         };
