@@ -18,4 +18,6 @@ pub mod sort;
 
 pub use context::GpuContext;
 pub use error::{GpuError, NO_MOVING};
-pub use simulation::{BrokenTerms, GpuSimulation, GpuStats, GpuStep};
+#[cfg(feature = "broken-terms")]
+pub use simulation::BrokenTerms;
+pub use simulation::{GpuSimulation, GpuStats, GpuStep};

@@ -27,8 +27,9 @@ use wgpu::util::DeviceExt;
 const MAX_ID: u32 = (1 << 28) - 1;
 const REMOVED: u32 = 0x8000_0000;
 
-/// Terms that the parity tests break on purpose, to prove that the parity check catches them.
-#[doc(hidden)]
+/// Terms that the parity tests break on purpose, to prove that the parity check catches them
+/// (feature `broken-terms`, which only the crate's tests enable).
+#[cfg(feature = "broken-terms")]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct BrokenTerms {
     /// Flip the sign of the artificial viscosity.
@@ -75,6 +76,8 @@ pub struct GpuSimulation {
     kind_by_id: Vec<ParticleKind>,
     object_by_id: Vec<u16>,
     buf: Buffers,
+    /// The constants (rewritten by `break_terms`).
+    #[cfg_attr(not(feature = "broken-terms"), allow(dead_code))]
     params_buf: wgpu::Buffer,
     sort: CountingSort,
     bg_keys: wgpu::BindGroup,
@@ -307,7 +310,7 @@ impl GpuSimulation {
     }
 
     /// Break terms of the interaction on purpose (tests of the parity check only).
-    #[doc(hidden)]
+    #[cfg(feature = "broken-terms")]
     pub fn break_terms(&mut self, b: BrokenTerms) {
         self.gp.debug = b.flip_viscosity as u32 | (b.drop_diffusion as u32) << 1;
         self.ctx.queue.write_buffer(&self.params_buf, 0, bytemuck::bytes_of(&self.gp));

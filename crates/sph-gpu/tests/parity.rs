@@ -110,7 +110,7 @@ fn check(d: &Diff) -> Result<(), String> {
         ("rms |Δx| (m)", d.pos_rms, TOL_POS.1),
         ("max relative Δdt", d.dt_rel, TOL_DT),
     ];
-    let over: Vec<String> = limits.iter().filter(|l| !(l.1 <= l.2)).map(|l| format!("{} = {:.3e} > {:.0e}", l.0, l.1, l.2)).collect();
+    let over: Vec<String> = limits.iter().filter(|l| l.1.is_nan() || l.1 > l.2).map(|l| format!("{} = {:.3e} > {:.0e}", l.0, l.1, l.2)).collect();
     if over.is_empty() {
         Ok(())
     } else {
