@@ -152,6 +152,11 @@ fn dam_break_2d_mdbc_noslip_matches_the_cpu() {
 }
 
 #[test]
+fn dam_break_2d_mdbc_freeslip_matches_the_cpu() {
+    assert_parity(Dim::Two, DensityDiffusion::Molteni { delta: 0.1 }, BoundaryCondition::Mdbc(Slip::FreeSlip));
+}
+
+#[test]
 fn dam_break_3d_mdbc_noslip_matches_the_cpu() {
     assert_parity(Dim::Three, DensityDiffusion::Fourtakas { delta: 0.1 }, BoundaryCondition::Mdbc(Slip::NoSlip));
 }
