@@ -304,7 +304,8 @@ impl GpuSimulation {
     }
 
     /// Sort each cell's particles by slot after the counting sort, so that runs are
-    /// deterministic (on by default; off is faster where cells are crowded).
+    /// deterministic (on by default; it costs an insertion sort per cell, below the noise of a
+    /// step on lavapipe).
     pub fn set_stable_sort(&mut self, stable: bool) {
         self.stable = stable;
     }
