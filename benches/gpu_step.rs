@@ -18,7 +18,7 @@ fn main() {
         .map(|s| s.split(',').map(|v| v.trim().parse().expect("GPU_BENCH_DP: numbers")).collect())
         .unwrap_or_else(|| vec![0.024, 0.011, 0.0077]);
     let budget: f64 = std::env::var("GPU_BENCH_SECONDS").ok().map_or(10.0, |s| s.parse().expect("GPU_BENCH_SECONDS: a number"));
-    let mut device = String::new();
+    let mut adapter = String::new();
     println!("| dp [m] | particles | steps timed | s/step | particle-steps/s | B/particle (per-particle buffers) | GPU MB (all buffers) |");
     println!("|---|---|---|---|---|---|---|");
     for dp in dps {
@@ -26,7 +26,7 @@ fn main() {
         case.set_dp(dp, "bench").unwrap();
         let inp = case.build_inputs().unwrap();
         let mut sim = GpuSimulation::new(inp.params, inp.particles, inp.objects, inp.rest).unwrap_or_else(|e| panic!("{e}"));
-        device = sim.context().describe();
+        adapter = sim.context().describe();
         // Start from a flowing state, not the rest state (and compile everything).
         for _ in 0..3 {
             sim.step().unwrap();
@@ -47,5 +47,5 @@ fn main() {
             total as f64 / 1e6
         );
     }
-    println!("\ndevice: {device}");
+    println!("\nadapter: {adapter}");
 }

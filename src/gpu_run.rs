@@ -24,7 +24,7 @@ pub enum GpuRunError {
 pub struct GpuRunSummary {
     pub case_name: String,
     /// The adapter, e.g. "llvmpipe (LLVM 15.0.7, 256 bits) (Vulkan, Cpu, …)".
-    pub device: String,
+    pub adapter: String,
     pub particles: usize,
     pub steps: u64,
     /// s.
@@ -69,7 +69,7 @@ pub fn run_gpu(case: &Case, out_dir: &Path, progress: &mut dyn FnMut(f64, u64)) 
     let st = sim.stats();
     Ok(GpuRunSummary {
         case_name: case.file.name.clone(),
-        device: sim.context().describe(),
+        adapter: sim.context().describe(),
         particles: sim.len(),
         steps: st.steps,
         sim_time: sim.time(),

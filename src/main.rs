@@ -192,7 +192,7 @@ fn cmd_run_gpu(args: &CaseArgs, out: Option<PathBuf>) -> Result<()> {
     bar.finish_and_clear();
     let s = result.with_context(|| format!("the GPU run of {} stopped", case.origin))?;
     println!("case            {}", s.case_name);
-    println!("device          {}", s.device);
+    println!("adapter         {}", s.adapter);
     println!("particles       {} ({:.0} B/particle on the GPU)", s.particles, s.bytes_per_particle);
     println!("simulated       {:.6} s in {} steps", s.sim_time, s.steps);
     println!("wall time       {:.2} s", s.wall_s);

@@ -1,4 +1,4 @@
-//! The wgpu device: a Vulkan adapter (a GPU, or Mesa lavapipe on a machine without one) opened
+//! The wgpu setup: a Vulkan adapter (a GPU, or Mesa lavapipe on a machine without one) opened
 //! with the adapter's own limits (WebGPU's defaults are far too small for particle buffers).
 
 use crate::error::GpuError;
@@ -55,7 +55,7 @@ impl GpuContext {
                 ..Default::default()
             })
             .await
-            .map_err(|e| GpuError::Device { adapter: info.name.clone(), reason: e.to_string() })?;
+            .map_err(|e| GpuError::Open { adapter: info.name.clone(), reason: e.to_string() })?;
         Ok(GpuContext { device, queue, info, limits })
     }
 
@@ -69,7 +69,7 @@ impl GpuContext {
         self.device
             .poll(wgpu::PollType::Wait { submission_index: None, timeout: None })
             .map(|_| ())
-            .map_err(|e| GpuError::Failure { what: "device poll".into(), reason: e.to_string() })
+            .map_err(|e| GpuError::Failure { what: "queue poll".into(), reason: e.to_string() })
     }
 
     /// Copy `size` bytes of `buffer` from `offset` back to the host (blocking).

@@ -10,8 +10,8 @@ pub enum GpuError {
         .reason.as_ref().map(|r| format!(" ({r})")).unwrap_or_default())]
     NoAdapter { adapters: Vec<String>, reason: Option<String> },
 
-    #[error("the GPU device could not be opened on '{adapter}': {reason}")]
-    Device { adapter: String, reason: String },
+    #[error("the GPU could not be opened on '{adapter}': {reason}")]
+    Open { adapter: String, reason: String },
 
     /// A feature of the case this backend does not have.
     #[error("{0}")]
@@ -21,7 +21,7 @@ pub enum GpuError {
     #[error("the case is too large for the gpu backend: {0}")]
     TooLarge(String),
 
-    /// A shader or pipeline failed to build, or a command failed on the device.
+    /// A shader or pipeline failed to build, or a command failed on the GPU.
     #[error("GPU failure in {what}: {reason}")]
     Failure { what: String, reason: String },
 

@@ -1,4 +1,4 @@
-//! Shared by the GPU tests: the device (a test fails, with the adapters seen, when there is
+//! Shared by the GPU tests: the GPU adapter (a test fails, with the adapters seen, when there is
 //! none — CI runs on Mesa lavapipe) and a small random generator.
 #![allow(dead_code)]
 
