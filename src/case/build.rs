@@ -7,11 +7,12 @@ use super::schema::{AngleUnit, BoundaryName, DiffusionName, Fill, IntegratorName
 use super::validate::{faces, lattice};
 use super::{item_key, key, Case, CaseError};
 use sph_core::boundary::motion::{Motion, TimeSeries};
-use sph_core::boundary::{BoundaryCondition, Slip};
+use coupling::BodySpec;
+use sph_core::boundary::{BoundaryCondition, RestFrame, Slip};
 use sph_core::eos::Tait;
 use sph_core::geometry::{Hydrostatic, Scene, SceneBuilder};
 use sph_core::measure::gauges::DepthGauge;
-use sph_core::{ArtificialViscosity, DensityDiffusion, Dim, Integrator, Params, Settings, Simulation};
+use sph_core::{ArtificialViscosity, DensityDiffusion, Dim, Integrator, ObjectInfo, Params, Particles, Settings, Simulation};
 
 /// What a gauge measures.
 #[derive(Clone, Debug, PartialEq)]
@@ -57,16 +58,52 @@ pub struct BuiltCase {
     pub gauge_interval: f64,
 }
 
+/// A case turned into the inputs of a simulation (of `Simulation::new`, or another backend's),
+/// before the simulation is built.
+pub struct CaseInputs {
+    pub params: Params,
+    pub particles: Particles,
+    pub objects: Vec<ObjectInfo>,
+    pub rest: RestFrame,
+    pub gauges: Vec<GaugeDef>,
+    pub summaries: Vec<ObjectSummary>,
+    /// s.
+    pub t_end: f64,
+    /// s.
+    pub output_interval: f64,
+    /// s.
+    pub gauge_interval: f64,
+    body_specs: Vec<BodySpec>,
+    motions: Vec<Option<Motion>>,
+}
+
+impl CaseInputs {
+    /// The case has floating bodies (which need the rigid-body coupling).
+    pub fn has_bodies(&self) -> bool {
+        !self.body_specs.is_empty()
+    }
+}
+
 impl Case {
     /// Generate the particles and build the simulation (reservoirs with `trim` trimmed first).
     pub fn build(&self) -> Result<BuiltCase, CaseError> {
-        if self.file.fluid.iter().any(|b| b.trim.is_some()) {
-            let (file, _) = reservoir_trim::apply(&self.file, Params::new(self.settings()).h);
-            let trimmed = Case { file, ..self.clone() };
-            trimmed.validate()?;
-            return trimmed.build_as_given();
+        let case = self.trimmed()?;
+        let CaseInputs { params, particles, objects, rest, gauges, summaries, t_end, output_interval, gauge_interval, body_specs, motions } =
+            case.inputs_as_given()?;
+        let object_names: Vec<String> = objects.iter().map(|o| o.name.clone()).collect();
+        let mut simulation = Simulation::new(params, particles, objects, rest).map_err(|e| case.error_at(&key(&["fluid"]), e.to_string()))?;
+        // No rapier code at all without bodies.
+        if !body_specs.is_empty() {
+            let world = coupling::RigidBodies::new(case.world_spec(body_specs, motions, object_names)).map_err(|e| case.error_at(&key(&["body"]), e))?;
+            simulation.set_body_dynamics(Box::new(world)).map_err(|e| case.error_at(&key(&["body"]), e.to_string()))?;
         }
-        self.build_as_given()
+        Ok(BuiltCase { simulation, gauges, objects: summaries, t_end, output_interval, gauge_interval })
+    }
+
+    /// Generate the particles, parameters, objects and gauges: what [`Case::build`] builds the
+    /// simulation from (reservoirs with `trim` trimmed first).
+    pub fn build_inputs(&self) -> Result<CaseInputs, CaseError> {
+        self.trimmed()?.inputs_as_given()
     }
 
     /// What `trim` does to the case's reservoirs (empty without any).
@@ -77,7 +114,18 @@ impl Case {
         reservoir_trim::apply(&self.file, Params::new(self.settings()).h).1
     }
 
-    fn build_as_given(&self) -> Result<BuiltCase, CaseError> {
+    /// The case with its reservoirs trimmed (itself when none has `trim`).
+    fn trimmed(&self) -> Result<std::borrow::Cow<'_, Case>, CaseError> {
+        if self.file.fluid.iter().all(|b| b.trim.is_none()) {
+            return Ok(std::borrow::Cow::Borrowed(self));
+        }
+        let (file, _) = reservoir_trim::apply(&self.file, Params::new(self.settings()).h);
+        let trimmed = Case { file, ..self.clone() };
+        trimmed.validate()?;
+        Ok(std::borrow::Cow::Owned(trimmed))
+    }
+
+    fn inputs_as_given(&self) -> Result<CaseInputs, CaseError> {
         let f = &self.file;
         let dim = if f.dimensions == 2 { Dim::Two } else { Dim::Three };
         let lat = lattice(f);
@@ -181,20 +229,18 @@ impl Case {
             gauges.push(GaugeDef { name: fg.name.clone(), kind: GaugeKind::Force { object: index_of(&fg.object), region } });
         }
 
-        let object_names: Vec<String> = objects.iter().map(|o| o.name.clone()).collect();
-        let mut simulation = Simulation::new(params, particles, objects, rest).map_err(|e| self.error_at(&key(&["fluid"]), e.to_string()))?;
-        // No rapier code at all without bodies.
-        if !body_specs.is_empty() {
-            let world = coupling::RigidBodies::new(self.world_spec(body_specs, motions, object_names)).map_err(|e| self.error_at(&key(&["body"]), e))?;
-            simulation.set_body_dynamics(Box::new(world)).map_err(|e| self.error_at(&key(&["body"]), e.to_string()))?;
-        }
-        Ok(BuiltCase {
-            simulation,
+        Ok(CaseInputs {
+            params,
+            particles,
+            objects,
+            rest,
             gauges,
-            objects: summaries,
+            summaries,
             t_end: f.time.t_end,
             output_interval: f.time.output_interval.unwrap_or(f.time.t_end / 20.0),
             gauge_interval: f.time.gauge_interval,
+            body_specs,
+            motions,
         })
     }
 

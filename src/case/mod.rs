@@ -13,7 +13,7 @@ mod override_key;
 pub mod reservoir_trim;
 pub use override_key::parse_path;
 
-pub use build::{BuiltCase, GaugeDef, GaugeKind, ObjectSummary};
+pub use build::{BuiltCase, CaseInputs, GaugeDef, GaugeKind, ObjectSummary};
 pub use schema::CaseFile;
 
 use locate::Key;

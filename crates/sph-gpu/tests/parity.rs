@@ -1,0 +1,196 @@
+//! GPU against CPU (`sph_core::Simulation`, the ground truth): small 2D and 3D dam breaks with DBC
+//! walls, 200 symplectic steps, particles matched by id. Both run the same formulation in f32;
+//! they differ by rounding (summation order, fused multiply-adds, f32 cell-relative positions
+//! integrated on the GPU against f64 ones on the CPU), so the tolerances are a few times the
+//! differences reached — and a broken term (the viscosity's sign flipped, the diffusion dropped)
+//! must exceed them.
+
+mod common;
+
+use sph_core::boundary::{BoundaryCondition, Slip};
+use sph_core::{DensityDiffusion, Dim, Particles, Simulation};
+use sph_gpu::{BrokenTerms, GpuSimulation};
+
+const STEPS: usize = 200;
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Diff {
+    rho_max: f64,
+    rho_rms: f64,
+    vel_max: f64,
+    vel_rms: f64,
+    pos_max: f64,
+    pos_rms: f64,
+    /// max relative difference of dt over the steps.
+    dt_rel: f64,
+    /// Scales: max |v| (m/s) and max |ρ − ρ0| (kg/m³) on the CPU.
+    v_scale: f64,
+    rho_scale: f64,
+}
+
+fn sorted_by_id(p: &Particles) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..p.len()).collect();
+    idx.sort_unstable_by_key(|&i| p.id[i]);
+    idx
+}
+
+/// The CPU run: its particles after STEPS steps and its dt of every step.
+struct Reference {
+    dim: Dim,
+    diffusion: DensityDiffusion,
+    walls: BoundaryCondition,
+    particles: Particles,
+    dts: Vec<f64>,
+}
+
+fn cpu_run(dim: Dim, diffusion: DensityDiffusion, walls: BoundaryCondition) -> Reference {
+    let (params, particles, objects, rest) = common::dam_break_with(dim, diffusion, walls);
+    let mut cpu = Simulation::new(params, particles, objects, rest).unwrap();
+    let dts = (0..STEPS).map(|_| cpu.step().unwrap().dt).collect();
+    Reference { dim, diffusion, walls, particles: cpu.particles().clone(), dts }
+}
+
+fn gpu_against(r: &Reference, broken: BrokenTerms) -> Diff {
+    let (dim, diffusion) = (r.dim, r.diffusion);
+    let (params, particles, objects, rest) = common::dam_break_with(dim, diffusion, r.walls);
+    let mut gpu = GpuSimulation::with_context(common::context(), params, particles, objects, rest).unwrap();
+    gpu.break_terms(broken);
+    let mut d = Diff::default();
+    for &dc in &r.dts {
+        let dg = gpu.step().unwrap();
+        d.dt_rel = d.dt_rel.max((dg - dc).abs() / dc);
+    }
+    let c = &r.particles;
+    let g = gpu.particles().unwrap();
+    assert_eq!(c.len(), g.len(), "particle counts (removals) differ");
+    let ci = sorted_by_id(c);
+    let (mut s_rho, mut s_vel, mut s_pos) = (0.0, 0.0, 0.0);
+    for (k, &i) in ci.iter().enumerate() {
+        assert_eq!(c.id[i], g.id[k]);
+        let dr = (c.rho[i] as f64 - g.rho[k] as f64).abs();
+        let (vc, vg) = (c.vel.get(i), g.vel.get(k));
+        let dv = (0..3).map(|a| (vc[a] as f64 - vg[a] as f64).powi(2)).sum::<f64>().sqrt();
+        let (xc, xg) = (c.pos.get(i), g.pos.get(k));
+        let dx = (0..3).map(|a| (xc[a] - xg[a]).powi(2)).sum::<f64>().sqrt();
+        d.rho_max = d.rho_max.max(dr);
+        d.vel_max = d.vel_max.max(dv);
+        d.pos_max = d.pos_max.max(dx);
+        s_rho += dr * dr;
+        s_vel += dv * dv;
+        s_pos += dx * dx;
+        d.v_scale = d.v_scale.max((0..3).map(|a| (vc[a] as f64).powi(2)).sum::<f64>().sqrt());
+        d.rho_scale = d.rho_scale.max((c.rho[i] as f64 - 1000.0).abs());
+    }
+    let n = ci.len() as f64;
+    d.rho_rms = (s_rho / n).sqrt();
+    d.vel_rms = (s_vel / n).sqrt();
+    d.pos_rms = (s_pos / n).sqrt();
+    eprintln!("{dim:?} {diffusion:?} {:?} {broken:?}: {d:?} ({} particles)", r.walls, ci.len());
+    d
+}
+
+
+/// Tolerances of the parity check: (max, rms) of |Δρ| (kg/m³), |Δv| (m/s), |Δx| (m), and the
+/// largest relative Δdt. About five to ten times the largest differences reached on lavapipe over
+/// the cases below (ρ 4.4e-3 / 2.8e-4, v 2.1e-5 / 2.4e-6, x 4.8e-7 / 3.4e-8, dt 6.6e-7: the 3D
+/// mDBC run), so that other CPUs' roundings pass; a broken term exceeds them 30 to 200 times.
+const TOL_RHO: (f64, f64) = (2e-2, 2e-3);
+const TOL_VEL: (f64, f64) = (2e-4, 2e-5);
+const TOL_POS: (f64, f64) = (2e-6, 2e-7);
+const TOL_DT: f64 = 1e-5;
+
+/// The parity check: every difference below its tolerance.
+fn check(d: &Diff) -> Result<(), String> {
+    let limits = [
+        ("max |Δρ| (kg/m³)", d.rho_max, TOL_RHO.0),
+        ("rms |Δρ| (kg/m³)", d.rho_rms, TOL_RHO.1),
+        ("max |Δv| (m/s)", d.vel_max, TOL_VEL.0),
+        ("rms |Δv| (m/s)", d.vel_rms, TOL_VEL.1),
+        ("max |Δx| (m)", d.pos_max, TOL_POS.0),
+        ("rms |Δx| (m)", d.pos_rms, TOL_POS.1),
+        ("max relative Δdt", d.dt_rel, TOL_DT),
+    ];
+    let over: Vec<String> = limits.iter().filter(|l| l.1.is_nan() || l.1 > l.2).map(|l| format!("{} = {:.3e} > {:.0e}", l.0, l.1, l.2)).collect();
+    if over.is_empty() {
+        Ok(())
+    } else {
+        Err(over.join(", "))
+    }
+}
+
+fn assert_parity(dim: Dim, diffusion: DensityDiffusion, walls: BoundaryCondition) {
+    let r = cpu_run(dim, diffusion, walls);
+    let d = gpu_against(&r, BrokenTerms::default());
+    check(&d).unwrap_or_else(|e| panic!("GPU and CPU differ, {dim:?} {diffusion:?} {walls:?}: {e}"));
+    // The run did something: the flow is well under way.
+    assert!(d.v_scale > 0.2, "max |v| = {} m/s", d.v_scale);
+}
+
+#[test]
+fn dam_break_2d_molteni_matches_the_cpu() {
+    assert_parity(Dim::Two, DensityDiffusion::Molteni { delta: 0.1 }, BoundaryCondition::Dbc);
+}
+
+#[test]
+fn dam_break_2d_fourtakas_matches_the_cpu() {
+    assert_parity(Dim::Two, DensityDiffusion::Fourtakas { delta: 0.1 }, BoundaryCondition::Dbc);
+}
+
+#[test]
+fn dam_break_3d_molteni_matches_the_cpu() {
+    assert_parity(Dim::Three, DensityDiffusion::Molteni { delta: 0.1 }, BoundaryCondition::Dbc);
+}
+
+#[test]
+fn dam_break_2d_mdbc_vel0_matches_the_cpu() {
+    assert_parity(Dim::Two, DensityDiffusion::Fourtakas { delta: 0.1 }, BoundaryCondition::Mdbc(Slip::Vel0));
+}
+
+#[test]
+fn dam_break_2d_mdbc_noslip_matches_the_cpu() {
+    assert_parity(Dim::Two, DensityDiffusion::Fourtakas { delta: 0.1 }, BoundaryCondition::Mdbc(Slip::NoSlip));
+}
+
+#[test]
+fn dam_break_2d_mdbc_freeslip_matches_the_cpu() {
+    assert_parity(Dim::Two, DensityDiffusion::Molteni { delta: 0.1 }, BoundaryCondition::Mdbc(Slip::FreeSlip));
+}
+
+#[test]
+fn dam_break_3d_mdbc_noslip_matches_the_cpu() {
+    assert_parity(Dim::Three, DensityDiffusion::Fourtakas { delta: 0.1 }, BoundaryCondition::Mdbc(Slip::NoSlip));
+}
+
+/// The check is tight enough to catch a wrong sign or a missing term: each broken on purpose
+/// fails it, by orders of magnitude.
+#[test]
+fn a_broken_term_fails_the_parity_check() {
+    let r = cpu_run(Dim::Two, DensityDiffusion::Molteni { delta: 0.1 }, BoundaryCondition::Dbc);
+    for broken in [
+        BrokenTerms { flip_viscosity: true, drop_diffusion: false },
+        BrokenTerms { flip_viscosity: false, drop_diffusion: true },
+    ] {
+        let d = gpu_against(&r, broken);
+        let e = check(&d).expect_err(&format!("{broken:?} passed the parity check: {d:?}"));
+        eprintln!("{broken:?} fails as it must: {e}");
+        assert!(d.vel_max > 100.0 * TOL_VEL.0 && d.rho_max > 10.0 * TOL_RHO.0, "{broken:?} only just fails: {d:?}");
+    }
+}
+
+/// The stable order within cells makes a run deterministic: two runs give the same bits.
+#[test]
+fn two_runs_give_the_same_bits() {
+    let run = || {
+        let (params, particles, objects, rest) = common::dam_break(Dim::Two, DensityDiffusion::Molteni { delta: 0.1 });
+        let mut gpu = GpuSimulation::with_context(common::context(), params, particles, objects, rest).unwrap();
+        let dts: Vec<f64> = (0..50).map(|_| gpu.step().unwrap()).collect();
+        (dts, gpu.particles().unwrap())
+    };
+    let (d1, p1) = run();
+    let (d2, p2) = run();
+    assert_eq!(d1, d2);
+    assert_eq!(p1.id, p2.id);
+    assert_eq!(p1.rho, p2.rho);
+    assert_eq!(p1.vel, p2.vel);
+    assert_eq!(p1.pos, p2.pos);
+}
