@@ -188,6 +188,8 @@ pub fn run_built(
     progress: &mut dyn FnMut(&Progress) -> Control,
 ) -> Result<RunSummary, RunFailure> {
     let writer = RunWriter::create(&opts.out_dir, case, &built).map_err(|e| RunFailure { error: e.into(), summary: None })?;
+    // A checkpoint left by an earlier run in this folder belongs to a file just replaced.
+    let _ = std::fs::remove_file(checkpoint_path(&opts.out_dir, &case.file.name));
     let cursor = Cursor { next_gauge: built.gauge_interval, next_out: built.output_interval, last_out: 0.0 };
     let state = Loop::new(case, built, writer, opts, cursor, (0.0, 0.0)).map_err(|error| RunFailure { error, summary: None })?;
     state.finish(opts, progress, true)
@@ -265,7 +267,8 @@ impl Loop {
                 path: checkpoint_path(&opts.out_dir, &case.file.name),
                 case_toml: case.to_toml()?,
                 case_origin: case.origin.clone(),
-                case_dir: case.base_dir().map(Path::to_path_buf),
+                // Absolute, so that a resume from another folder finds the case's data files.
+                case_dir: case.base_dir().map(|d| std::fs::canonicalize(d).unwrap_or_else(|_| d.to_path_buf())),
             })
         };
         Ok(Loop {
