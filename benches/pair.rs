@@ -6,24 +6,19 @@
 //! `cargo bench --bench pair` (add `-- --quick` for a short run). Throughput is reported in
 //! particle-interactions per second ("elements"); a symplectic step runs two passes.
 
+#[path = "common/flowing.rs"]
+mod flowing;
+
+use flowing::flowing_dambreak;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use debris_sph::case::Case;
 use sph_core::interaction::{self, InteractionInput, Rates, StageFields};
-use std::path::Path;
 use std::time::Duration;
 
 fn pair(c: &mut Criterion) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/dambreak-3d.toml");
     let mut group = c.benchmark_group("dambreak-3d interaction pass");
     group.sample_size(10).measurement_time(Duration::from_secs(10)).warm_up_time(Duration::from_secs(2));
     for dp in [0.015, 0.007] {
-        let mut case = Case::from_path(&path).unwrap();
-        case.set_dp(dp, "bench").unwrap();
-        let mut sim = case.build().unwrap().simulation;
-        // Start from a flowing state, not the rest state.
-        for _ in 0..20 {
-            sim.step().unwrap();
-        }
+        let mut sim = flowing_dambreak(dp);
         sim.refresh().unwrap();
         let p = sim.particles();
         let conditions: Vec<_> = sim.objects().iter().map(|o| o.boundary).collect();

@@ -5,23 +5,18 @@
 //! `cargo bench --bench step` (add `-- --quick` for a short run). Throughput is reported in
 //! particle-steps per second ("elements").
 
+#[path = "common/flowing.rs"]
+mod flowing;
+
+use flowing::flowing_dambreak;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use debris_sph::case::Case;
-use std::path::Path;
 use std::time::Duration;
 
 fn step(c: &mut Criterion) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/dambreak-3d.toml");
     let mut group = c.benchmark_group("dambreak-3d step");
     group.sample_size(10).measurement_time(Duration::from_secs(20)).warm_up_time(Duration::from_secs(3));
     for dp in [0.015, 0.007] {
-        let mut case = Case::from_path(&path).unwrap();
-        case.set_dp(dp, "bench").unwrap();
-        let mut sim = case.build().unwrap().simulation;
-        // Start from a flowing state, not the rest state.
-        for _ in 0..20 {
-            sim.step().unwrap();
-        }
+        let mut sim = flowing_dambreak(dp);
         let n = sim.particles().len() as u64;
         group.throughput(Throughput::Elements(n));
         group.bench_function(format!("dp={dp} ({n} particles)"), |b| b.iter(|| sim.step().unwrap()));

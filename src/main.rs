@@ -187,14 +187,20 @@ fn catch_signals() {
     }
 }
 
-/// A progress bar on stderr, and the callback that drives it and stops on a signal.
-fn progress_bar(t_end: f64) -> (ProgressBar, impl FnMut(&Progress) -> run::Control) {
+/// A progress bar on stderr over simulated time up to `t_end` (s), in µs.
+fn time_bar(t_end: f64) -> ProgressBar {
     let bar = ProgressBar::new((t_end * 1e6).round() as u64);
     bar.set_style(
         ProgressStyle::with_template("{spinner} [{bar:30}] {percent:>3}% {msg}  ETA {eta}")
             .expect("valid template")
             .progress_chars("=> "),
     );
+    bar
+}
+
+/// A progress bar on stderr, and the callback that drives it and stops on a signal.
+fn progress_bar(t_end: f64) -> (ProgressBar, impl FnMut(&Progress) -> run::Control) {
+    let bar = time_bar(t_end);
     let mut last = (Instant::now(), 0u64);
     let mut rate = 0.0;
     let b = bar.clone();
@@ -270,8 +276,7 @@ fn cmd_run_gpu(args: &CaseArgs, out: Option<PathBuf>) -> Result<()> {
     let case = args.load()?;
     let out_dir = out.unwrap_or_else(|| run::default_out_dir(&case));
     let t_end = case.file.time.t_end;
-    let bar = ProgressBar::new((t_end * 1e6).round() as u64);
-    bar.set_style(ProgressStyle::with_template("{spinner} [{bar:30}] {percent:>3}% {msg}  ETA {eta}").expect("valid template").progress_chars("=> "));
+    let bar = time_bar(t_end);
     eprintln!("debris-sph: running {} on the GPU backend → {}", case.origin, out_dir.display());
     let result = debris_sph::gpu_run::run_gpu(&case, &out_dir, &mut |t, steps| {
         bar.set_position((t * 1e6).round() as u64);
