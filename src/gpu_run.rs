@@ -1,83 +1,111 @@
-//! A case run on the GPU backend: the same case, particles and constants as [`crate::run`], the
-//! steps on the GPU (`sph_gpu::GpuSimulation`). What it does not do yet: gauges and HDF5
-//! snapshots (they read the CPU simulation's grid); it writes the final particles as CSV
-//! instead. Cases with floating bodies, moving walls or mDBC walls are refused with an error.
+//! A case run on the GPU backend (`sph_gpu::GpuSimulation`): the steps run on the GPU and the
+//! particle data stay there between samples; at every gauge sample and output the particles come
+//! back once (positions, velocities, densities: 36 B per particle over the bus) into a CPU
+//! [`Simulation`] built from the same case — the *mirror* — from which the run loop of
+//! [`crate::run`] samples the gauges and writes the snapshots, statistics and removed particles
+//! exactly as for a CPU run: one HDF5 layout, one gauge code. The mirror doubles the particle
+//! memory on the host, not on the GPU.
+//!
+//! Cases with floating bodies, moving walls or the Verlet integrator are refused with the
+//! backend's error (DBC and mDBC walls run). GPU runs write no checkpoints yet.
 
-use crate::case::{Case, CaseError};
+use crate::run::RunError;
+use sph_core::watchdog::{RemovalReason, RemovedParticle};
+use sph_core::{SimState, Simulation, Stats};
 use sph_gpu::{GpuError, GpuSimulation};
-use std::io::Write;
-use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::collections::HashSet;
 
-#[derive(Debug, thiserror::Error)]
-pub enum GpuRunError {
-    #[error(transparent)]
-    Case(#[from] CaseError),
-    #[error("{error} (at t = {time:.6} s, step {steps})")]
-    Gpu { error: GpuError, time: f64, steps: u64 },
-    #[error("cannot write {path}: {reason}")]
-    Output { path: PathBuf, reason: String },
+/// The GPU side of a run and what it has told the mirror so far.
+pub struct GpuStepper {
+    sim: GpuSimulation,
+    /// Ids of the removed particles already in the mirror's log.
+    logged: HashSet<u32>,
+    removed_log: Vec<RemovedParticle>,
+    removed_by: [u64; 3],
+    dt_smallest: f64,
+    dt_largest: f64,
 }
 
-/// What a GPU run did.
-#[derive(Clone, Debug, PartialEq)]
-pub struct GpuRunSummary {
-    pub case_name: String,
-    /// The adapter, e.g. "llvmpipe (LLVM 15.0.7, 256 bits) (Vulkan, Cpu, …)".
-    pub adapter: String,
-    pub particles: usize,
-    pub steps: u64,
-    /// s.
-    pub sim_time: f64,
-    /// s, the step loop only.
-    pub wall_s: f64,
-    pub particle_steps: u64,
-    pub removed: u64,
-    pub dt_clamped: u64,
-    /// Bytes per particle of the GPU buffers.
-    pub bytes_per_particle: f64,
-    /// The final particles, CSV.
-    pub output: PathBuf,
-}
-
-/// Run `case` to its t_end on the GPU, calling `progress(time, steps)` after every step, and
-/// write the final particles to `<out_dir>/<name>-gpu-final.csv`.
-pub fn run_gpu(case: &Case, out_dir: &Path, progress: &mut dyn FnMut(f64, u64)) -> Result<GpuRunSummary, GpuRunError> {
-    let inputs = case.build_inputs()?;
-    let t_end = inputs.t_end;
-    let fail = |error: GpuError, time: f64, steps: u64| GpuRunError::Gpu { error, time, steps };
-    let mut sim = GpuSimulation::new(inputs.params, inputs.particles, inputs.objects, inputs.rest).map_err(|e| fail(e, 0.0, 0))?;
-    let start = Instant::now();
-    while sim.time() < t_end - 1e-12 * t_end {
-        sim.step().map_err(|e| fail(e, sim.time(), sim.stats().steps))?;
-        progress(sim.time(), sim.stats().steps);
+impl GpuStepper {
+    pub fn new(sim: GpuSimulation) -> Self {
+        GpuStepper { sim, logged: HashSet::new(), removed_log: Vec::new(), removed_by: [0; 3], dt_smallest: f64::INFINITY, dt_largest: 0.0 }
     }
-    let wall_s = start.elapsed().as_secs_f64();
-    let p = sim.particles().map_err(|e| fail(e, sim.time(), sim.stats().steps))?;
-    std::fs::create_dir_all(out_dir).map_err(|e| GpuRunError::Output { path: out_dir.into(), reason: e.to_string() })?;
-    let output = out_dir.join(format!("{}-gpu-final.csv", case.file.name));
-    let write = || -> std::io::Result<()> {
-        let mut w = std::io::BufWriter::new(std::fs::File::create(&output)?);
-        writeln!(w, "# t = {} s; id,kind,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,rho_kg_m3", sim.time())?;
-        for i in 0..p.len() {
-            let (x, v) = (p.pos.get(i), p.vel.get(i));
-            writeln!(w, "{},{:?},{},{},{},{},{},{},{}", p.id[i], p.kind[i], x[0], x[1], x[2], v[0], v[1], v[2], p.rho[i])?;
+
+    /// One step; its dt, s.
+    pub fn step(&mut self) -> Result<f64, RunError> {
+        let dt = self.sim.step().map_err(|e| gpu_error(e, self.sim.time(), self.sim.stats().steps))?;
+        self.dt_smallest = self.dt_smallest.min(dt);
+        self.dt_largest = self.dt_largest.max(dt);
+        Ok(dt)
+    }
+
+    pub fn time(&self) -> f64 {
+        self.sim.time()
+    }
+
+    pub fn steps(&self) -> u64 {
+        self.sim.stats().steps
+    }
+
+    /// Particles still in the simulation.
+    pub fn particles(&self) -> usize {
+        self.sim.len() - self.sim.stats().removed as usize
+    }
+
+    /// The adapter and the bytes per particle of the GPU buffers, for the run's summary.
+    pub fn describe(&self) -> String {
+        format!("gpu: {}, {:.0} B/particle", self.sim.context().describe(), self.sim.bytes_per_particle())
+    }
+
+    /// Bring the GPU's state into `mirror`: particles, time, counters, and the particles
+    /// removed since the last sync (the time of their removal is that of this sync; the reason
+    /// is read from the state they were removed with).
+    pub fn sync(&mut self, mirror: &mut Simulation) -> Result<(), RunError> {
+        let (particles, removed) = self.sim.download().map_err(|e| gpu_error(e, self.sim.time(), self.sim.stats().steps))?;
+        let params = mirror.params().clone();
+        let s = &params.settings;
+        let time = self.sim.time();
+        for r in removed {
+            if !self.logged.insert(r.id) {
+                continue;
+            }
+            let outside = (0..3).any(|a| !(r.pos[a] >= s.domain_min[a] && r.pos[a] <= s.domain_max[a]));
+            let rho = r.rho as f64;
+            let reason = if outside {
+                RemovalReason::OutOfDomain
+            } else if !(rho >= s.rho_min && rho <= s.rho_max) {
+                RemovalReason::Density
+            } else {
+                RemovalReason::Displacement
+            };
+            self.removed_by[reason as usize - 1] += 1;
+            self.removed_log.push(RemovedParticle { id: r.id, object: r.object, time, pos: r.pos, rho: r.rho, reason });
         }
-        w.flush()
-    };
-    write().map_err(|e| GpuRunError::Output { path: output.clone(), reason: e.to_string() })?;
-    let st = sim.stats();
-    Ok(GpuRunSummary {
-        case_name: case.file.name.clone(),
-        adapter: sim.context().describe(),
-        particles: sim.len(),
-        steps: st.steps,
-        sim_time: sim.time(),
-        wall_s,
-        particle_steps: st.particle_steps,
-        removed: st.removed,
-        dt_clamped: st.dt_clamped,
-        bytes_per_particle: sim.bytes_per_particle(),
-        output,
-    })
+        let g = self.sim.stats();
+        let stats = Stats {
+            steps: g.steps,
+            dt_clamped: g.dt_clamped,
+            dt_smallest: if g.steps > 0 { self.dt_smallest } else { mirror.stats().dt_smallest },
+            dt_largest: if g.steps > 0 { self.dt_largest } else { mirror.stats().dt_largest },
+            particle_steps: g.particle_steps,
+            removed: self.removed_by,
+            initial_fluid: g.initial_fluid,
+        };
+        let state = SimState {
+            particles,
+            time,
+            stats,
+            removed_log: self.removed_log.clone(),
+            verlet_vel_m1: Default::default(),
+            verlet_rho_m1: Vec::new(),
+            verlet_since_euler: 0,
+        };
+        mirror.restore(state)?;
+        Ok(())
+    }
+}
+
+/// A GPU error as a run error, with when it happened.
+fn gpu_error(error: GpuError, time: f64, steps: u64) -> RunError {
+    RunError::Gpu { error, time, steps }
 }

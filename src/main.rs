@@ -38,7 +38,8 @@ enum Command {
         #[arg(long, value_name = "RUN_DIR", conflicts_with_all = ["case", "dp", "t_end", "out", "no_snapshots", "backend"])]
         resume: Option<PathBuf>,
         /// Where the steps run: `cpu` (sph-core), or `gpu` (sph-gpu through Vulkan: symplectic,
-        /// DBC walls; writes the final particles as CSV, no gauges or snapshots yet).
+        /// DBC and mDBC walls, no floating bodies or moving walls yet, no checkpoints; the same
+        /// HDF5 file as a CPU run).
         #[arg(long, value_enum, default_value_t = Backend::Cpu)]
         backend: Backend,
     },
@@ -82,17 +83,23 @@ enum Study {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// The speed–accuracy study: the case at several dp, a gauge compared with the finest run,
-    /// wall time beside it; a table (markdown, CSV), the observed order, a Pareto plot (PNG).
+    /// The speed–accuracy study: the case at several dp (and in formulation variants), a measure
+    /// compared with the case's reference data and with the finest run, wall time beside it; a
+    /// table (markdown, CSV), the observed order, a Pareto plot (PNG).
     Convergence {
         #[command(flatten)]
         case: CaseArgs,
         /// Particle spacings, m, comma-separated (e.g. 0.02,0.01,0.005).
         #[arg(long, value_delimiter = ',', required = true)]
         dps: Vec<f64>,
-        /// The gauge compared [default: the case's first].
-        #[arg(long)]
-        gauge: Option<String>,
+        /// What is compared: a gauge's name, front_x (the surge front) or body:NAME:x (a body's
+        /// centre) [default: the measure of the case's first [[reference]], else its first gauge].
+        #[arg(long, alias = "gauge")]
+        measure: Option<String>,
+        /// A formulation variant run beside the case, repeatable: 'NAME: key=value; key=value',
+        /// e.g. --variant 'mdbc: formulation.boundary=mdbc' --variant 'alpha0.05: formulation.alpha=0.05'.
+        #[arg(long = "variant")]
+        variants: Vec<String>,
         /// Output folder [default: out/<case name>-convergence].
         #[arg(long)]
         out: Option<PathBuf>,
@@ -157,13 +164,13 @@ fn main() {
             let case = CaseArgs { case: case.expect("clap requires a case without --resume"), set };
             match backend {
                 Backend::Cpu => cmd_run(&case, out, no_snapshots),
-                Backend::Gpu => cmd_run_gpu(&case, out),
+                Backend::Gpu => cmd_run_gpu(&case, out, no_snapshots),
             }
         }
         Command::Info { case } => cmd_info(&case),
         Command::Report { run, out } => cmd_report(&run, out),
         Command::Study(Study::Positions { case, structure, out }) => cmd_study_positions(&case, &structure, out),
-        Command::Study(Study::Convergence { case, dps, gauge, out }) => cmd_study_convergence(&case, &dps, gauge.as_deref(), out),
+        Command::Study(Study::Convergence { case, dps, measure, variants, out }) => cmd_study_convergence(&case, &dps, measure, &variants, out),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
@@ -262,7 +269,7 @@ fn report_result(result: std::result::Result<RunSummary, run::RunFailure>, what:
                 print_summary(s);
             }
             if let (run::RunError::Interrupted { .. }, Some(s)) = (&failure.error, &failure.summary) {
-                if s.bodies.is_empty() {
+                if s.bodies.is_empty() && s.backend == "cpu" {
                     let dir = s.output.parent().map_or_else(|| ".".into(), |d| d.display().to_string());
                     eprintln!("debris-sph: checkpoint written; continue with: debris-sph run --resume {dir}");
                 }
@@ -272,28 +279,15 @@ fn report_result(result: std::result::Result<RunSummary, run::RunFailure>, what:
     }
 }
 
-fn cmd_run_gpu(args: &CaseArgs, out: Option<PathBuf>) -> Result<()> {
+fn cmd_run_gpu(args: &CaseArgs, out: Option<PathBuf>, no_snapshots: bool) -> Result<()> {
     let case = args.load()?;
     let out_dir = out.unwrap_or_else(|| run::default_out_dir(&case));
-    let t_end = case.file.time.t_end;
-    let bar = time_bar(t_end);
+    catch_signals();
+    let (bar, mut on_progress) = progress_bar(case.file.time.t_end);
     eprintln!("debris-sph: running {} on the GPU backend → {}", case.origin, out_dir.display());
-    let result = debris_sph::gpu_run::run_gpu(&case, &out_dir, &mut |t, steps| {
-        bar.set_position((t * 1e6).round() as u64);
-        bar.set_message(format!("t = {t:.4}/{t_end:.4} s  {steps} steps"));
-    });
+    let result = run::run_gpu(&case, &RunOptions { out_dir, snapshots: !no_snapshots }, &mut on_progress);
     bar.finish_and_clear();
-    let s = result.with_context(|| format!("the GPU run of {} stopped", case.origin))?;
-    println!("case            {}", s.case_name);
-    println!("adapter         {}", s.adapter);
-    println!("particles       {} ({:.0} B/particle on the GPU)", s.particles, s.bytes_per_particle);
-    println!("simulated       {:.6} s in {} steps", s.sim_time, s.steps);
-    println!("wall time       {:.2} s", s.wall_s);
-    println!("throughput      {:.3e} particle-steps/s", s.particle_steps as f64 / s.wall_s.max(1e-12));
-    println!("removed         {} fluid particles", s.removed);
-    println!("dt clamped      {} steps at dt_min", s.dt_clamped);
-    println!("output          {} (final particles; the gpu backend writes no gauges or snapshots yet)", s.output.display());
-    Ok(())
+    report_result(result, &case.origin)
 }
 
 /// The report script, shared with the Python package (`python -m debris_sph.report`).
@@ -306,37 +300,56 @@ fn plotting_python() -> PathBuf {
 }
 
 /// The Pareto plot of a convergence study (error against wall time), from its CSV.
-const PARETO_PY: &str = r#"
-import csv, sys
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-rows = list(csv.DictReader(open(sys.argv[1])))
-coarse = [r for r in rows if float(r["error"]) > 0]
-fig, ax = plt.subplots(figsize=(6, 4))
-ax.loglog([float(r["wall_s"]) for r in coarse], [float(r["error"]) for r in coarse], "o-")
-for r in coarse:
-    ax.annotate(f"dp = {r['dp_m']}", (float(r["wall_s"]), float(r["error"])), textcoords="offset points", xytext=(5, 5), fontsize=8)
-ax.set_xlabel("wall time [s]")
-ax.set_ylabel("error against the finest run")
-ax.set_title(sys.argv[3], fontsize=9)
-ax.grid(alpha=0.3, which="both")
-fig.tight_layout()
-fig.savefig(sys.argv[2], dpi=110)
-"#;
+const PARETO_PY: &str = include_str!("../crates/py/python/debris_sph/pareto.py");
 
-fn cmd_study_convergence(args: &CaseArgs, dps: &[f64], gauge: Option<&str>, out: Option<PathBuf>) -> Result<()> {
+fn cmd_study_convergence(args: &CaseArgs, dps: &[f64], measure: Option<String>, variants: &[String], out: Option<PathBuf>) -> Result<()> {
     let base = args.load()?;
     let out_root = out.unwrap_or_else(|| PathBuf::from("out").join(format!("{}-convergence", base.file.name)));
-    let result = debris_sph::convergence::convergence(&base, dps, gauge, &mut |dp| eprintln!("debris-sph: convergence study: dp = {dp} m"))?;
+    let variants = variants.iter().map(|v| debris_sph::convergence::Variant::parse(v)).collect::<Result<Vec<_>, _>>()?;
+    let spec = debris_sph::convergence::StudySpec { dps: dps.to_vec(), measure, variants };
+    catch_signals();
+    let mut bar: Option<ProgressBar> = None;
+    let result = debris_sph::convergence::convergence(&base, &spec, &mut |p| {
+        if p.time == 0.0 {
+            if let Some(b) = bar.take() {
+                b.finish_and_clear();
+            }
+            eprintln!("debris-sph: convergence study, run {}/{}: variant {}, dp = {} m, {} particles", p.run, p.runs, p.variant, p.dp, p.particles);
+            bar = Some(time_bar(p.t_end));
+        }
+        if let Some(b) = &bar {
+            b.set_position((p.time * 1e6).round() as u64);
+            b.set_message(format!("t = {:.4}/{:.4} s", p.time, p.t_end));
+        }
+        match SIGNALLED.load(std::sync::atomic::Ordering::SeqCst) {
+            0 => run::Control::Continue,
+            libc::SIGINT => run::Control::Stop("SIGINT".into()),
+            sig => run::Control::Stop(format!("signal {sig}")),
+        }
+    });
+    if let Some(b) = bar.take() {
+        b.finish_and_clear();
+    }
+    match result {
+        Ok(c) => write_study(&c, &out_root, &base.file.name),
+        Err(debris_sph::convergence::StudyError::Stopped { variant, dp, reason, partial }) => {
+            write_study(&partial, &out_root, &base.file.name)?;
+            anyhow::bail!("the study was stopped ({reason}) in variant '{variant}' at dp = {dp} m; the runs finished before it are in {}", out_root.display())
+        }
+        Err(e) => Err(e.into()),
+    }
+}
+
+/// The study's tables (markdown, CSV) and its Pareto plot in `out_root`.
+fn write_study(result: &debris_sph::convergence::Convergence, out_root: &std::path::Path, case_name: &str) -> Result<()> {
     let table = result.markdown();
     print!("{table}");
-    std::fs::create_dir_all(&out_root)?;
+    std::fs::create_dir_all(out_root)?;
     let csv = out_root.join("convergence.csv");
     std::fs::write(out_root.join("convergence.md"), &table)?;
     std::fs::write(&csv, result.csv())?;
     let png = out_root.join("pareto.png");
-    let title = format!("{}: {} ({})", base.file.name, result.gauge, result.quantity);
+    let title = format!("{case_name}: {} ({})", result.measure, result.quantity);
     let status = std::process::Command::new(plotting_python()).arg("-c").arg(PARETO_PY).arg(&csv).arg(&png).arg(&title).status();
     match status {
         Ok(s) if s.success() => eprintln!("debris-sph: {} and the Pareto plot {}", csv.display(), png.display()),
@@ -417,6 +430,9 @@ fn cmd_study_positions(args: &CaseArgs, structure: &str, out: Option<PathBuf>) -
 
 fn print_summary(s: &RunSummary) {
     println!("case            {}", s.case_name);
+    if s.backend != "cpu" {
+        println!("backend         {}", s.backend);
+    }
     println!("particles       {} at start, {} at end ({} fluid at start)", s.particles_initial, s.particles_final, s.fluid_initial);
     println!("simulated       {:.6} s in {} steps", s.sim_time, s.steps);
     println!("wall time       {:.2} s ({} threads), CPU time {:.2} s", s.timing.wall_s, s.timing.threads, s.timing.cpu_s);
@@ -516,6 +532,18 @@ fn print_info(case: &Case, built: &mut BuiltCase) -> Result<()> {
         steps * per_step
     );
     println!("gauges          {}", built.gauges.iter().map(|g| g.name.as_str()).collect::<Vec<_>>().join(", "));
+    for r in &case.file.reference {
+        let what = match (&r.file, r.value) {
+            (Some(f), _) => format!("table {f}"),
+            (None, Some(v)) => format!("constant {v}"),
+            (None, None) => String::new(),
+        };
+        let window = match (r.t_min, r.t_max) {
+            (None, None) => String::new(),
+            (a, b) => format!(", t in [{}, {}] s", a.unwrap_or(0.0), b.map_or("t_end".into(), |b| b.to_string())),
+        };
+        println!("reference       {}: {} against {what}{window} (study convergence)", r.name, r.measure);
+    }
     println!("output          every {} s (snapshots), gauges every {} s", built.output_interval, built.gauge_interval);
     Ok(())
 }

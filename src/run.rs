@@ -5,6 +5,7 @@
 //! checkpoint that [`resume`] continues from (`output/checkpoint.rs`).
 
 use crate::case::{BuiltCase, Case, CaseError, GaugeDef, GaugeKind};
+use crate::gpu_run::GpuStepper;
 use crate::output::{checkpoint_path, Checkpoint, GaugeValues, LoopState, OutputError, RunWriter};
 pub use crate::output::RUN_FORMAT_VERSION;
 use sph_core::measure::gauges::point_values;
@@ -30,6 +31,9 @@ pub enum RunError {
     /// An interrupted run whose checkpoint could not be written.
     #[error("{0}; and its checkpoint could not be written: {1}")]
     Checkpoint(Box<RunError>, String),
+    /// The GPU backend stopped (or cannot run the case).
+    #[error("{error} (at t = {time:.6} s, step {steps})")]
+    Gpu { error: sph_gpu::GpuError, time: f64, steps: u64 },
 }
 
 /// What the progress callback tells the run loop.
@@ -85,6 +89,8 @@ pub struct RunSummary {
     pub bodies: Vec<BodySummary>,
     /// Wall time spent in the rigid-body coupling (rapier and the contact law), s.
     pub coupling_wall_s: f64,
+    /// Where the steps ran: `cpu`, or `gpu: <adapter>, <bytes> B/particle`.
+    pub backend: String,
 }
 
 /// What a floating body went through.
@@ -180,6 +186,22 @@ pub fn run(case: &Case, opts: &RunOptions, progress: &mut dyn FnMut(&Progress) -
     run_built(case, built, opts, progress)
 }
 
+/// Run `case` on the GPU backend (`crate::gpu_run`): the same loop, gauges and output file as
+/// [`run`]; no checkpoints yet.
+pub fn run_gpu(case: &Case, opts: &RunOptions, progress: &mut dyn FnMut(&Progress) -> Control) -> Result<RunSummary, RunFailure> {
+    let fail = |error: RunError| RunFailure { error, summary: None };
+    let inputs = case.build_inputs().map_err(|e| fail(e.into()))?;
+    let gpu = sph_gpu::GpuSimulation::new(inputs.params, inputs.particles, inputs.objects, inputs.rest).map_err(|error| fail(RunError::Gpu { error, time: 0.0, steps: 0 }))?;
+    let built = case.build().map_err(|e| fail(e.into()))?;
+    let writer = RunWriter::create(&opts.out_dir, case, &built).map_err(|e| fail(e.into()))?;
+    let _ = std::fs::remove_file(checkpoint_path(&opts.out_dir, &case.file.name));
+    let cursor = Cursor { next_gauge: built.gauge_interval, next_out: built.output_interval, last_out: 0.0 };
+    let mut state = Loop::new(case, built, writer, opts, cursor, (0.0, 0.0)).map_err(fail)?;
+    state.checkpoint = None;
+    state.gpu = Some(GpuStepper::new(gpu));
+    state.finish(opts, progress, true)
+}
+
 /// Run an already built case (as [`run`] does after [`Case::build`]).
 pub fn run_built(
     case: &Case,
@@ -208,7 +230,7 @@ pub fn resume(dir: &Path, progress: &mut dyn FnMut(&Progress) -> Control) -> Res
     found.sort();
     let path = match found.as_slice() {
         [one] => one.clone(),
-        [] => return Err(no("it holds no checkpoint (*.checkpoint.h5): runs write one at every output interval and when interrupted; runs with floating bodies write none".into())),
+        [] => return Err(no("it holds no checkpoint (*.checkpoint.h5): runs write one at every output interval and when interrupted; runs with floating bodies and GPU runs write none".into())),
         many => return Err(no(format!("it holds several checkpoints: {many:?}"))),
     };
     let ck = Checkpoint::read(&path).map_err(|e| fail(e.into()))?;
@@ -253,8 +275,10 @@ struct Loop {
     particles_initial: usize,
     cursor: Cursor,
     snapshots_on: bool,
-    /// None for runs with floating bodies (not covered by checkpoints).
+    /// None for runs with floating bodies and GPU runs (not covered by checkpoints).
     checkpoint: Option<CheckpointTarget>,
+    /// The GPU backend, when the steps run there; `built.simulation` is then its mirror.
+    gpu: Option<GpuStepper>,
 }
 
 impl Loop {
@@ -282,7 +306,31 @@ impl Loop {
             cursor,
             snapshots_on: opts.snapshots,
             checkpoint,
+            gpu: None,
         })
+    }
+
+    /// One step, on the CPU or the GPU; its dt, s.
+    fn step(&mut self) -> Result<f64, RunError> {
+        match &mut self.gpu {
+            Some(g) => g.step(),
+            None => Ok(self.built.simulation.step()?.dt),
+        }
+    }
+
+    /// Simulated time, s.
+    fn time(&self) -> f64 {
+        self.gpu.as_ref().map_or_else(|| self.built.simulation.time(), |g| g.time())
+    }
+
+    /// Make `built.simulation` current (from the GPU, for a GPU run) and refresh it for the
+    /// gauges and snapshots.
+    fn sync(&mut self) -> Result<(), RunError> {
+        if let Some(g) = &mut self.gpu {
+            g.sync(&mut self.built.simulation)?;
+        }
+        self.built.simulation.refresh()?;
+        Ok(())
     }
 
     /// Run to t_end (`fresh`: from the start, with the initial sample and snapshot), then
@@ -315,7 +363,7 @@ impl Loop {
 
     fn run(&mut self, opts: &RunOptions, progress: &mut dyn FnMut(&Progress) -> Control, fresh: bool) -> Result<(), RunError> {
         let (t_end, out_dt, gauge_dt) = (self.built.t_end, self.built.output_interval, self.built.gauge_interval);
-        self.built.simulation.refresh()?;
+        self.sync()?;
         if fresh {
             self.sample();
             if opts.snapshots {
@@ -324,16 +372,16 @@ impl Loop {
             self.writer.flush(&self.built.simulation, &self.timing(), "running")?;
         }
         // Stop within half a step of t_end rather than take a sliver of a step.
-        while self.built.simulation.time() < t_end - 1e-12 * t_end {
-            let report = self.built.simulation.step()?;
-            let t = self.built.simulation.time();
+        while self.time() < t_end - 1e-12 * t_end {
+            let dt = self.step()?;
+            let t = self.time();
             if t >= self.cursor.next_gauge {
-                self.built.simulation.refresh()?;
+                self.sync()?;
                 self.sample();
                 self.cursor.next_gauge = next_after(t, gauge_dt);
             }
             if t >= self.cursor.next_out {
-                self.built.simulation.refresh()?;
+                self.sync()?;
                 if opts.snapshots {
                     self.writer.snapshot(&self.built.simulation)?;
                 }
@@ -342,23 +390,26 @@ impl Loop {
                 self.cursor.last_out = t;
                 self.save_checkpoint()?;
             }
-            let s = &self.built.simulation;
+            let (steps, particles) = match &self.gpu {
+                Some(g) => (g.steps(), g.particles()),
+                None => (self.built.simulation.stats().steps, self.built.simulation.particles().len()),
+            };
             let control = progress(&Progress {
                 time: t,
                 t_end,
-                steps: s.stats().steps,
-                particles: s.particles().len(),
-                dt: report.dt,
+                steps,
+                particles,
+                dt,
                 wall_s: self.start.elapsed().as_secs_f64() + self.before.0,
             });
             if let Control::Stop(reason) = control {
-                self.built.simulation.refresh()?;
+                self.sync()?;
                 return Err(RunError::Interrupted { time: t, reason });
             }
         }
-        let t = self.built.simulation.time();
+        let t = self.time();
+        self.sync()?;
         if t > self.cursor.last_out {
-            self.built.simulation.refresh()?;
             self.sample();
             if opts.snapshots {
                 self.writer.snapshot(&self.built.simulation)?;
@@ -424,6 +475,7 @@ impl Loop {
             xdmf: self.writer.xdmf_path().to_path_buf(),
             bodies: body_summaries(s),
             coupling_wall_s: s.body_dynamics().and_then(|d| d.as_any().downcast_ref::<coupling::RigidBodies>()).map_or(0.0, |w| w.time_spent),
+            backend: self.gpu.as_ref().map_or_else(|| "cpu".to_string(), |g| g.describe()),
         }
     }
 

@@ -235,3 +235,37 @@ fn a_dp_too_small_for_the_particle_count_is_refused_at_once() {
     let mut case = Case::from_text(GOOD, "case.toml").unwrap();
     assert!(case.set_dp(1e-7, "--dp").unwrap_err().to_string().contains("asks for about"));
 }
+
+#[test]
+fn bad_references_name_the_key_and_line() {
+    let with = |r: &str| format!("{GOOD}\n[[reference]]\nname = \"r\"\n{r}\n");
+    Case::from_text(&with("measure = \"front_x\"\nvalue = 0.3"), "case.toml").unwrap();
+    assert_has(&err(&with("measure = \"h_nowhere\"\nvalue = 1.0")), &["line 30", "reference[0].measure", "no gauge named 'h_nowhere'"]);
+    assert_has(&err(&with("measure = \"body:box:x\"\nvalue = 1.0")), &["no floating body named 'box'"]);
+    assert_has(&err(&with("measure = \"body:box:w\"\nvalue = 1.0")), &["axis 'w' is not x, y or z"]);
+    assert_has(&err(&with("measure = \"front_x\"")), &["needs `file`", "or `value`"]);
+    assert_has(&err(&with("measure = \"front_x\"\nvalue = 1.0\nfile = \"a.csv\"")), &["reference[0].value", "either `file` or `value`"]);
+    assert_has(&err(&with("measure = \"front_x\"\nvalue = 1.0\nt_min = 0.5\nt_max = 0.2")), &["reference[0].t_max", "must exceed t_min"]);
+    assert_has(&err(&with("measure = \"front_x\"\nfile = \"a.csv\"\ncolumns = [1, 1]")), &["reference[0].columns", "must differ"]);
+    let twice = format!("{}[[reference]]\nname = \"r\"\nmeasure = \"front_x\"\nvalue = 2.0\n", with("measure = \"front_x\"\nvalue = 1.0"));
+    assert_has(&err(&twice), &["reference[1].name", "used twice"]);
+}
+
+#[test]
+fn a_reference_table_that_cannot_be_read_names_the_file_and_line() {
+    use debris_sph::case::MeasureSpec;
+    let dir = std::env::temp_dir().join(format!("debris-sph-ref-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let case_path = dir.join("case.toml");
+    std::fs::write(&case_path, format!("{GOOD}\n[[reference]]\nname = \"front\"\nmeasure = \"front_x\"\nfile = \"front.csv\"\ncolumns = [1, 2]\nt_max = 1.0\n")).unwrap();
+    let case = Case::from_path(&case_path).unwrap();
+    assert_has(&case.reference_for(&MeasureSpec::FrontX).unwrap_err().to_string(), &["reference[0].file", "cannot read reference table", "front.csv"]);
+    std::fs::write(dir.join("front.csv"), "# comment\nid,t_s,x_m\n0,0.1,0.25\n1,0.2,oops\n").unwrap();
+    assert_has(&case.reference_for(&MeasureSpec::FrontX).unwrap_err().to_string(), &["front.csv, line 4", "columns 1 and 2"]);
+    std::fs::write(dir.join("front.csv"), "id,t_s,x_m\n0,0.1,0.25\n1,0.2,0.3\n2,1.5,0.9\n").unwrap();
+    let (i, points) = case.reference_for(&MeasureSpec::FrontX).unwrap().unwrap();
+    assert_eq!(i, 0);
+    assert_eq!(points, debris_sph::case::ReferencePoints::Table(vec![(0.1, 0.25), (0.2, 0.3)]), "the row after t_max is left out");
+    assert!(case.reference_for(&MeasureSpec::Gauge("other".into())).unwrap().is_none());
+    std::fs::remove_dir_all(&dir).ok();
+}

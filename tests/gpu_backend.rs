@@ -1,57 +1,107 @@
 //! `debris-sph run --backend gpu` through the library: a shipped case on the GPU (lavapipe in
-//! CI) ends at the same particles and time as on the CPU within rounding; a case with a floating
-//! body is refused with the backend's message.
+//! CI) writes the same HDF5 file as on the CPU — gauges, snapshots, statistics — with the same
+//! step count and values within the parity tolerances; a particle the GPU removes is logged with
+//! its reason; a case with a floating body is refused with the backend's message.
 
 use debris_sph::case::Case;
-use debris_sph::gpu_run::{run_gpu, GpuRunError};
-use std::path::Path;
+use debris_sph::run::{run, run_gpu, Control, RunError, RunOptions};
+use std::path::{Path, PathBuf};
 
 fn case(name: &str) -> Case {
     Case::from_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(name)).unwrap()
 }
 
+fn tmp(tag: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("debris-sph-gpu-backend-{tag}-{}", std::process::id()))
+}
+
+fn read(f: &hdf5::File, path: &str) -> Vec<f64> {
+    f.dataset(path).unwrap().read_raw::<f64>().unwrap()
+}
+
 #[test]
-fn dambreak_2d_runs_on_the_gpu_like_on_the_cpu() {
+fn dambreak_2d_on_the_gpu_writes_the_cpu_runs_file() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases");
+    let text = std::fs::read_to_string(dir.join("dambreak-2d.toml")).unwrap() + "\n[[gauges.point]]\nname = \"p_floor\"\nposition = [0.05, 0.0, 0.01]\n";
+    let mut c = Case::from_text_in(&text, "dambreak-2d.toml + p_floor", Some(dir)).unwrap();
+    c.set_dp(0.0073, "test").unwrap();
+    c.set_t_end(0.02, "test").unwrap();
+    let (gdir, cdir) = (tmp("gpu"), tmp("cpu"));
+    let g = run_gpu(&c, &RunOptions { out_dir: gdir.clone(), snapshots: true }, &mut |_| Control::Continue).unwrap_or_else(|e| panic!("{e}"));
+    let s = run(&c, &RunOptions { out_dir: cdir.clone(), snapshots: true }, &mut |_| Control::Continue).unwrap();
+    assert!(g.backend.starts_with("gpu: "), "{}", g.backend);
+    assert_eq!(s.backend, "cpu");
+    assert_eq!(g.steps, s.steps);
+    assert_eq!(g.particle_steps, s.particle_steps);
+    assert!((g.sim_time - s.sim_time).abs() < 1e-6 * s.sim_time, "t = {} vs {}", g.sim_time, s.sim_time);
+    let (gf, cf) = (hdf5::File::open(&g.output).unwrap(), hdf5::File::open(&s.output).unwrap());
+    let (tg, tc) = (read(&gf, "gauges/time"), read(&cf, "gauges/time"));
+    assert_eq!(tg.len(), tc.len());
+    assert!(tg.iter().zip(&tc).all(|(a, b)| (a - b).abs() <= 1e-6 * b), "the same sample times (to dt's rounding)");
+    // Gauges within the parity tolerances' consequences: depth to 0.1 mm, pressure to 2 Pa
+    // (2e-3 kg/m³ rms of density is ~0.9 Pa at c0 = 21 m/s).
+    for (path, tol) in [("gauges/depth/h_back_wall/depth", 1e-4), ("gauges/point/p_floor/pressure", 2.0)] {
+        let (a, b) = (read(&gf, path), read(&cf, path));
+        assert_eq!(a.len(), b.len());
+        let worst = a.iter().zip(&b).filter(|(x, y)| x.is_finite() || y.is_finite()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        println!("{path}: max |GPU − CPU| = {worst:.3e}");
+        assert!(worst < tol, "{path}: max difference {worst}");
+        assert!(a.iter().zip(&b).all(|(x, y)| x.is_finite() == y.is_finite()), "{path}: NaN at the same samples");
+    }
+    // The last snapshot, by id (both files store particles in id order).
+    let last = |f: &hdf5::File| {
+        let names = f.group("snapshots").unwrap().member_names().unwrap();
+        f.group(&format!("snapshots/{}", names.iter().max().unwrap())).unwrap()
+    };
+    let (gs, cs) = (last(&gf), last(&cf));
+    assert_eq!(gs.dataset("id").unwrap().read_raw::<u32>().unwrap(), cs.dataset("id").unwrap().read_raw::<u32>().unwrap());
+    let (gr, cr) = (gs.dataset("density").unwrap().read_raw::<f32>().unwrap(), cs.dataset("density").unwrap().read_raw::<f32>().unwrap());
+    let worst = gr.iter().zip(&cr).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    println!("last snapshot: max |Δρ| = {worst:.3e} kg/m³");
+    assert!(worst < 2e-2, "max |Δρ| = {worst} kg/m³");
+    let (gx, cx) = (gs.dataset("position").unwrap().read_raw::<f64>().unwrap(), cs.dataset("position").unwrap().read_raw::<f64>().unwrap());
+    let worst = gx.iter().zip(&cx).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    println!("last snapshot: max |Δx| = {worst:.3e} m");
+    assert!(worst < 2e-6, "max |Δx| = {worst} m");
+    let status = |f: &hdf5::File| f.attr("status").unwrap().read_scalar::<hdf5::types::VarLenUnicode>().unwrap().to_string();
+    assert_eq!(status(&gf), "finished");
+    let _ = std::fs::remove_dir_all(&gdir);
+    let _ = std::fs::remove_dir_all(&cdir);
+}
+
+#[test]
+fn particles_the_gpu_removes_are_counted_and_logged_with_their_reason() {
+    // The column falls through a tank without a floor and leaves the domain at its bottom.
     let mut c = case("dambreak-2d.toml");
     c.set_dp(0.0073, "test").unwrap();
-    c.set_t_end(0.01, "test").unwrap();
-    let out = std::env::temp_dir().join(format!("debris-sph-gpu-backend-{}", std::process::id()));
-    let s = run_gpu(&c, &out, &mut |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
-    let mut cpu = c.build().unwrap().simulation;
-    while cpu.time() < 0.01 - 1e-14 {
-        cpu.step().unwrap();
-    }
-    assert_eq!(s.steps, cpu.stats().steps);
-    assert!((s.sim_time - cpu.time()).abs() < 1e-6 * cpu.time(), "t = {} vs {}", s.sim_time, cpu.time());
-    let text = std::fs::read_to_string(&s.output).unwrap();
-    let rows: Vec<&str> = text.lines().skip(1).collect();
-    assert_eq!(rows.len(), cpu.particles().len());
-    // Densities by id against the CPU's.
-    let p = cpu.particles();
-    let mut worst = 0.0f64;
-    for row in rows {
-        let f: Vec<&str> = row.split(',').collect();
-        let id: u32 = f[0].parse().unwrap();
-        let rho: f64 = f[8].parse().unwrap();
-        let i = p.id.iter().position(|&v| v == id).unwrap();
-        worst = worst.max((rho - p.rho[i] as f64).abs());
-    }
-    assert!(worst < 2e-2, "max |Δρ| = {worst} kg/m³");
-    let _ = std::fs::remove_dir_all(&out);
+    c.set_t_end(0.15, "test").unwrap();
+    c.set_key("wall[0].faces", toml::Value::Array(vec![toml::Value::String("left".into()), toml::Value::String("right".into())]), "test").unwrap();
+    let domain: toml::Table = toml::from_str("min = [-0.05, 0.0, -0.05]\nmax = [0.65, 0.0, 0.5]").unwrap();
+    c.set_key("domain", toml::Value::Table(domain), "test").unwrap();
+    let dir = tmp("removed");
+    let g = run_gpu(&c, &RunOptions { out_dir: dir.clone(), snapshots: false }, &mut |_| Control::Continue).unwrap_or_else(|e| panic!("{e}"));
+    println!("removed by reason: {:?}", g.removed);
+    assert!(g.removed[0] > 100, "removed out of the domain: {:?}", g.removed);
+    assert_eq!(g.removed[1] + g.removed[2], 0, "{:?}", g.removed);
+    let f = hdf5::File::open(&g.output).unwrap();
+    let reasons = f.dataset("run/removed/reason").unwrap().read_raw::<u8>().unwrap();
+    assert_eq!(reasons.len() as u64, g.removed[0]);
+    assert!(reasons.iter().all(|&r| r == 1));
+    let z = f.dataset("run/removed/position").unwrap().read_2d::<f64>().unwrap();
+    assert!(z.column(2).iter().all(|&z| z < -0.05), "removed below the domain");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn a_floating_body_is_refused() {
     let mut c = case("dambreak-cube.toml");
     c.set_dp(0.04, "test").unwrap();
-    let out = std::env::temp_dir().join("debris-sph-gpu-refused");
-    match run_gpu(&c, &out, &mut |_, _| {}) {
-        Err(GpuRunError::Gpu { error, .. }) => assert_eq!(error.to_string(), sph_gpu_message()),
-        Err(e) => panic!("wrong error: {e}"),
+    let out = tmp("refused");
+    match run_gpu(&c, &RunOptions { out_dir: out, snapshots: false }, &mut |_| Control::Continue) {
+        Err(f) => match f.error {
+            RunError::Gpu { error, .. } => assert_eq!(error.to_string(), debris_sph::sph_gpu::NO_MOVING),
+            e => panic!("wrong error: {e}"),
+        },
         Ok(_) => panic!("a floating body ran on the GPU"),
     }
-}
-
-fn sph_gpu_message() -> String {
-    debris_sph::sph_gpu::NO_MOVING.to_string()
 }

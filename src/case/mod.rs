@@ -10,10 +10,12 @@ mod validate;
 mod validate_bodies;
 mod bodies;
 mod override_key;
+pub mod reference;
 pub mod reservoir_trim;
 pub use override_key::parse_path;
 
 pub use build::{BuiltCase, CaseInputs, GaugeDef, GaugeKind, ObjectSummary};
+pub use reference::{MeasureSpec, ReferencePoints};
 pub use schema::CaseFile;
 
 use locate::Key;

@@ -42,6 +42,10 @@ pub struct CaseFile {
     pub material: Vec<MaterialSpec>,
     #[serde(default)]
     pub coupling: CouplingSpec,
+    /// Reference data (experiments, analytical solutions) the speed–accuracy study measures
+    /// its error against.
+    #[serde(default)]
+    pub reference: Vec<ReferenceSpec>,
 }
 
 fn default_dimensions() -> u8 {
@@ -588,4 +592,37 @@ impl Default for CouplingSpec {
     fn default() -> Self {
         CouplingSpec { sample_interval: 0.001, max_substeps: 100_000, default_material: None }
     }
+}
+
+fn default_reference_columns() -> [usize; 2] {
+    [0, 1]
+}
+
+/// Reference data for one measured quantity: points (t, value) read from a table, or one
+/// constant value (an analytical steady state).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSpec {
+    pub name: String,
+    /// What is compared: a gauge's name (a depth gauge's depth, m; a probe's pressure, Pa; a force
+    /// gauge's F_x, N), `"front_x"` (x of the farthest fluid particle + dp/2, m) or
+    /// `"body:NAME:x"` (`y`, `z`: a floating body's centre of mass, m).
+    pub measure: String,
+    /// A table relative to the case file (columns separated by commas, semicolons or spaces;
+    /// `#` lines and a header skipped): time [s] and value in the measure's unit.
+    #[serde(default)]
+    pub file: Option<String>,
+    /// The table's time and value columns, counted from 0.
+    #[serde(default = "default_reference_columns")]
+    pub columns: [usize; 2],
+    /// A constant value instead of a table, compared at every sample of the run.
+    #[serde(default)]
+    pub value: Option<f64>,
+    /// Only reference times in [t_min, t_max] are compared, s.
+    #[serde(default)]
+    pub t_min: Option<f64>,
+    #[serde(default)]
+    pub t_max: Option<f64>,
+    #[serde(default)]
+    pub description: String,
 }

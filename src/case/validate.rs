@@ -197,7 +197,8 @@ impl Case {
         }
         self.check_overlaps(&lat)?;
         self.validate_bodies(&mut names, mdbc_layers, dmin, dmax)?;
-        self.validate_gauges(dmin, dmax, &names)
+        self.validate_gauges(dmin, dmax, &names)?;
+        self.validate_references()
     }
 
     /// A fluid block may not share a voxel with a wall or an obstacle.

@@ -204,3 +204,52 @@ def test_an_interrupted_run_resumes_to_the_same_bits(tmp_path):
 def test_resume_without_a_checkpoint_says_so(tmp_path):
     with pytest.raises(ds.SimulationError, match="no checkpoint"):
         ds.resume(tmp_path)
+
+
+def test_a_convergence_study_from_python_with_variants_and_its_files(tmp_path):
+    seen = []
+
+    def cb(p):
+        if p["time"] == 0.0:
+            seen.append((p["variant"], p["dp"], p["run"], p["runs"]))
+
+    case = ds.Case.load(TINY)
+    study = ds.convergence(case, [0.01, 0.02], measure="h_back", variants={"alpha": {"formulation.alpha": 0.05}}, out=tmp_path, progress=cb)
+    assert seen == [("case", 0.02, 1, 4), ("case", 0.01, 2, 4), ("alpha", 0.02, 3, 4), ("alpha", 0.01, 4, 4)]
+    assert study["measure"] == "h_back" and study["reference"] is None
+    assert all(r["failure"] is None for r in study["rows"])
+    rows = study["rows"]
+    assert [r["variant"] for r in rows] == ["case", "case", "alpha", "alpha"]
+    assert rows[1]["error"] == 0.0 and rows[0]["error"] > 0.0
+    assert rows[0]["error"] != rows[2]["error"], "the variant changes the physics"
+    assert study["variants"][1]["settings"] == "formulation.alpha = 0.05"
+    assert (tmp_path / "convergence.md").read_text().startswith("Measure `h_back`")
+    assert len((tmp_path / "convergence.csv").read_text().splitlines()) == 5
+    assert (tmp_path / "pareto.png").stat().st_size > 1000
+    with pytest.raises(ValueError, match="no gauge named 'nope'"):
+        ds.convergence(case, [0.02, 0.01], measure="nope", progress=False)
+    with pytest.raises(ds.CaseError, match="alhpa"):
+        ds.convergence(case, [0.02, 0.01], variants=["typo: formulation.alhpa=1"], progress=False)
+
+
+def test_an_exception_in_the_study_callback_stops_it(tmp_path):
+    def cb(p):
+        if p["run"] == 2:
+            raise RuntimeError("stop here")
+
+    with pytest.raises(RuntimeError, match="stop here"):
+        ds.convergence(ds.Case.load(TINY), [0.02, 0.01], progress=cb)
+
+
+def test_the_gpu_backend_writes_the_same_result_file(tmp_path):
+    # lavapipe (software Vulkan) in CI: real shaders, the same HDF5 layout as a CPU run.
+    case = ds.Case.load(TINY).with_(time={"t_end": 0.02})
+    gpu = ds.run(case, backend="gpu", out=tmp_path / "gpu", progress=False)
+    cpu = ds.run(case, backend="cpu", out=tmp_path / "cpu", progress=False)
+    assert gpu.summary["backend"].startswith("gpu: ") and cpu.summary["backend"] == "cpu"
+    assert gpu.finished and gpu.stats["steps"] == cpu.stats["steps"]
+    np.testing.assert_allclose(gpu.gauges["h_back"]["depth"], cpu.gauges["h_back"]["depth"], atol=1e-4)
+    assert len(gpu.snapshots) == len(cpu.snapshots)
+    np.testing.assert_allclose(gpu.snapshots[-1]["density"], cpu.snapshots[-1]["density"], atol=2e-2)
+    with pytest.raises(ValueError, match="'cpu' or 'gpu'"):
+        ds.run(case, backend="cuda", out=tmp_path / "x")

@@ -201,6 +201,7 @@ fn summary_dict<'py>(py: Python<'py>, s: &RunSummary) -> PyResult<Bound<'py, PyD
     d.set_item("output", &s.output)?;
     d.set_item("xdmf", &s.xdmf)?;
     d.set_item("coupling_wall_time_s", s.coupling_wall_s)?;
+    d.set_item("backend", &s.backend)?;
     let bodies = PyList::empty(py);
     for b in &s.bodies {
         let bd = PyDict::new(py);
@@ -229,10 +230,10 @@ fn progress_dict<'py>(py: Python<'py>, p: &Progress) -> PyResult<Bound<'py, PyDi
     Ok(d)
 }
 
-/// Messages from the thread that runs the case to the Python thread that watches it.
-enum Msg {
-    Progress(Progress),
-    Done(Result<RunSummary, runner::RunFailure>),
+/// Messages from the thread that does the work to the Python thread that watches it.
+enum Msg<P, R> {
+    Progress(P),
+    Done(R),
     Failed(String),
 }
 
@@ -243,7 +244,8 @@ enum Msg {
 /// step (the file stays readable, its status says why) and is raised again. Returns the run
 /// summary.
 #[pyfunction(name = "run")]
-#[pyo3(signature = (case, out, threads = None, snapshots = true, callback = None, every = 0.2))]
+#[pyo3(signature = (case, out, threads = None, snapshots = true, callback = None, every = 0.2, backend = "cpu"))]
+#[allow(clippy::too_many_arguments)]
 fn run_case<'py>(
     py: Python<'py>,
     case: &NativeCase,
@@ -252,10 +254,23 @@ fn run_case<'py>(
     snapshots: bool,
     callback: Option<Py<PyAny>>,
     every: f64,
+    backend: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let gpu = match backend {
+        "cpu" => false,
+        "gpu" => true,
+        b => return Err(PyValueError::new_err(format!("backend {b:?}: 'cpu' or 'gpu'"))),
+    };
     let inner = case.inner.clone();
     let opts = RunOptions { out_dir: out, snapshots };
-    drive(py, threads, callback, every, move |on_progress| runner::run(&inner, &opts, on_progress))
+    let r = drive(py, threads, callback, every, progress_dict, |p: &Progress| p.time >= p.t_end * (1.0 - 1e-12), move |on_progress| {
+        if gpu {
+            runner::run_gpu(&inner, &opts, on_progress)
+        } else {
+            runner::run(&inner, &opts, on_progress)
+        }
+    })?;
+    run_result(py, r)
 }
 
 /// Continue the interrupted run in `out` from its checkpoint (written at every output interval
@@ -264,36 +279,123 @@ fn run_case<'py>(
 #[pyfunction(name = "resume")]
 #[pyo3(signature = (out, threads = None, callback = None, every = 0.2))]
 fn resume_run<'py>(py: Python<'py>, out: PathBuf, threads: Option<usize>, callback: Option<Py<PyAny>>, every: f64) -> PyResult<Bound<'py, PyDict>> {
-    drive(py, threads, callback, every, move |on_progress| runner::resume(&out, on_progress))
+    let r = drive(py, threads, callback, every, progress_dict, |p: &Progress| p.time >= p.t_end * (1.0 - 1e-12), move |on_progress| runner::resume(&out, on_progress))?;
+    run_result(py, r)
 }
 
-type Job = dyn FnOnce(&mut dyn FnMut(&Progress) -> Control) -> Result<RunSummary, runner::RunFailure> + Send;
+fn run_result<'py>(py: Python<'py>, r: Result<RunSummary, runner::RunFailure>) -> PyResult<Bound<'py, PyDict>> {
+    match r {
+        Ok(summary) => summary_dict(py, &summary),
+        Err(failure) => match &failure.error {
+            RunError::Case(e) => Err(CaseError::new_err(e.to_string())),
+            _ => Err(SimulationError::new_err(failure.to_string())),
+        },
+    }
+}
+
+/// The speed–accuracy study of `case` (`debris-sph study convergence`): every variant at every
+/// dp, the measure compared with the case's reference and with the finest run. `variants`:
+/// strings `"NAME: key=value; key=value"`. `callback(progress: dict)` is called at the start of
+/// every run and as it goes (variant, dp, run, runs, time, t_end, particles); Ctrl-C or an
+/// exception in it stops the study. Returns {measure, quantity, reference, rows, variants,
+/// markdown, csv}.
+#[pyfunction(name = "convergence")]
+#[pyo3(signature = (case, dps, measure = None, variants = Vec::new(), threads = None, callback = None, every = 0.2))]
+#[allow(clippy::too_many_arguments)]
+fn convergence_study<'py>(
+    py: Python<'py>,
+    case: &NativeCase,
+    dps: Vec<f64>,
+    measure: Option<String>,
+    variants: Vec<String>,
+    threads: Option<usize>,
+    callback: Option<Py<PyAny>>,
+    every: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use debris_sph::convergence::{convergence, StudyError, StudyProgress, StudySpec, Variant};
+    let variants = variants.iter().map(|v| Variant::parse(v)).collect::<Result<Vec<_>, _>>().map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let spec = StudySpec { dps, measure, variants };
+    let base = case.inner.clone();
+    let r = drive(py, threads, callback, every, study_progress_dict, |p: &StudyProgress| p.time == 0.0, move |on_progress| convergence(&base, &spec, on_progress))?;
+    let c = r.map_err(|e| match e {
+        StudyError::Case(e) => CaseError::new_err(e.to_string()),
+        StudyError::Setup(m) => PyValueError::new_err(m),
+        e => SimulationError::new_err(e.to_string()),
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("measure", &c.measure)?;
+    d.set_item("quantity", &c.quantity)?;
+    d.set_item("reference", c.reference.as_ref().map(|r| r.0.clone()))?;
+    let rows = PyList::empty(py);
+    for r in &c.rows {
+        let x = PyDict::new(py);
+        x.set_item("variant", &r.variant)?;
+        x.set_item("dp", r.dp)?;
+        x.set_item("particles", r.particles)?;
+        x.set_item("steps", r.steps)?;
+        x.set_item("wall_s", r.wall_s)?;
+        x.set_item("particle_steps", r.particle_steps)?;
+        x.set_item("error", r.error)?;
+        x.set_item("reference_error", r.reference_error)?;
+        x.set_item("reference_deviation", r.reference_deviation)?;
+        x.set_item("peak", r.peak)?;
+        x.set_item("failure", &r.failure)?;
+        rows.append(x)?;
+    }
+    d.set_item("rows", rows)?;
+    let vs = PyList::empty(py);
+    for v in &c.variants {
+        let x = PyDict::new(py);
+        x.set_item("name", &v.name)?;
+        x.set_item("settings", &v.settings)?;
+        x.set_item("observed_order", v.observed_order)?;
+        x.set_item("peak_extrapolated", v.peak_extrapolated)?;
+        vs.append(x)?;
+    }
+    d.set_item("variants", vs)?;
+    d.set_item("markdown", c.markdown())?;
+    d.set_item("csv", c.csv())?;
+    Ok(d)
+}
+
+fn study_progress_dict<'py>(py: Python<'py>, p: &debris_sph::convergence::StudyProgress) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("variant", &p.variant)?;
+    d.set_item("dp", p.dp)?;
+    d.set_item("run", p.run)?;
+    d.set_item("runs", p.runs)?;
+    d.set_item("time", p.time)?;
+    d.set_item("t_end", p.t_end)?;
+    d.set_item("particles", p.particles)?;
+    Ok(d)
+}
 
 /// Run `job` on a thread of its own (with `threads` workers) while this thread waits with the
-/// GIL released, relays progress to `callback` and turns Ctrl-C into a clean stop.
-fn drive<'py>(
+/// GIL released, relays progress to `callback` (at most every `every` seconds, and always when
+/// `always(progress)`) and turns Ctrl-C into a clean stop.
+fn drive<'py, P: Clone + Send + 'static, R: Send + 'static>(
     py: Python<'py>,
     threads: Option<usize>,
     callback: Option<Py<PyAny>>,
     every: f64,
-    job: impl FnOnce(&mut dyn FnMut(&Progress) -> Control) -> Result<RunSummary, runner::RunFailure> + Send + 'static,
-) -> PyResult<Bound<'py, PyDict>> {
-    let job: Box<Job> = Box::new(job);
+    to_dict: fn(Python<'py>, &P) -> PyResult<Bound<'py, PyDict>>,
+    always: fn(&P) -> bool,
+    job: impl FnOnce(&mut dyn FnMut(&P) -> Control) -> R + Send + 'static,
+) -> PyResult<R> {
     let stop: Arc<Mutex<Option<String>>> = Arc::new(Mutex::new(None));
-    let (tx, rx) = mpsc::channel::<Msg>();
+    let (tx, rx) = mpsc::channel::<Msg<P, R>>();
     let every = every.max(0.0);
     let stop_flag = Arc::clone(&stop);
     let worker = std::thread::spawn(move || {
         let mut last = Instant::now();
         let progress_tx = tx.clone();
-        let mut on_progress = |p: &Progress| {
+        let mut on_progress = |p: &P| {
             if let Some(reason) = stop_flag.lock().unwrap().clone() {
                 return Control::Stop(reason);
             }
-            let finished = p.time >= p.t_end * (1.0 - 1e-12);
-            if finished || last.elapsed().as_secs_f64() >= every {
+            if always(p) || last.elapsed().as_secs_f64() >= every {
                 last = Instant::now();
-                let _ = progress_tx.send(Msg::Progress(*p));
+                let _ = progress_tx.send(Msg::Progress(p.clone()));
             }
             Control::Continue
         };
@@ -321,7 +423,7 @@ fn drive<'py>(
         match msg {
             Ok(Msg::Progress(p)) => {
                 if let (Some(cb), None) = (&callback, &pending) {
-                    if let Err(e) = progress_dict(py, &p).and_then(|d| cb.call1(py, (d,))) {
+                    if let Err(e) = to_dict(py, &p).and_then(|d| cb.call1(py, (d,))) {
                         *stop.lock().unwrap() = Some(format!("the progress callback raised {e}"));
                         pending = Some(e);
                     }
@@ -330,20 +432,14 @@ fn drive<'py>(
             Ok(Msg::Done(r)) => break Ok(r),
             Ok(Msg::Failed(m)) => break Err(m),
             Err(mpsc::RecvTimeoutError::Timeout) => {}
-            Err(mpsc::RecvTimeoutError::Disconnected) => break Err("the run thread ended without a result".to_string()),
+            Err(mpsc::RecvTimeoutError::Disconnected) => break Err("the worker thread ended without a result".to_string()),
         }
     };
     let _ = py.detach(|| worker.join());
     if let Some(e) = pending {
         return Err(e);
     }
-    match result.map_err(SimulationError::new_err)? {
-        Ok(summary) => summary_dict(py, &summary),
-        Err(failure) => match &failure.error {
-            RunError::Case(e) => Err(CaseError::new_err(e.to_string())),
-            _ => Err(SimulationError::new_err(failure.to_string())),
-        },
-    }
+    result.map_err(SimulationError::new_err)
 }
 
 /// The version of the Rust library.
@@ -357,6 +453,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeCase>()?;
     m.add_function(wrap_pyfunction!(run_case, m)?)?;
     m.add_function(wrap_pyfunction!(resume_run, m)?)?;
+    m.add_function(wrap_pyfunction!(convergence_study, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
     m.add("CaseError", m.py().get_type::<CaseError>())?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;

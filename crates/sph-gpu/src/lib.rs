@@ -20,4 +20,4 @@ pub use context::GpuContext;
 pub use error::{GpuError, NO_MOVING};
 #[cfg(feature = "broken-terms")]
 pub use simulation::BrokenTerms;
-pub use simulation::{GpuSimulation, GpuStats, GpuStep};
+pub use simulation::{GpuSimulation, GpuStats, GpuStep, RemovedOnGpu};

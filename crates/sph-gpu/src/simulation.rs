@@ -51,6 +51,17 @@ pub struct GpuStats {
     pub initial_fluid: u64,
 }
 
+/// A fluid particle the GPU removed, as it was then: the state it failed the watchdog with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RemovedOnGpu {
+    pub id: u32,
+    pub object: u16,
+    /// m.
+    pub pos: [f64; 3],
+    /// kg/m³.
+    pub rho: f32,
+}
+
 /// What one step computed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GpuStep {
@@ -446,20 +457,35 @@ impl GpuSimulation {
     /// Download the particles still in the simulation, ordered by id: positions (f64, m: the
     /// cell corner plus the cell-relative f32 position), velocities and densities.
     pub fn particles(&self) -> Result<Particles, GpuError> {
+        Ok(self.download()?.0)
+    }
+
+    /// [`GpuSimulation::particles`], and the removed fluid particles as they were when removed
+    /// (ordered by id): one download of the particle set.
+    pub fn download(&self) -> Result<(Particles, Vec<RemovedOnGpu>), GpuError> {
         let raw = self.read_set_b()?;
         let mut rows: Vec<(u32, usize)> = (0..self.n as usize).filter(|&j| raw.id[j] & REMOVED == 0).map(|j| (raw.id[j] & MAX_ID, j)).collect();
         rows.sort_unstable();
         let mut p = Particles::with_capacity(rows.len());
         p.vel = Soa3::with_capacity(rows.len());
+        let at = |j: usize| self.absolute(raw.cell[j], [raw.pos[4 * j], raw.pos[4 * j + 1], raw.pos[4 * j + 2]]);
         for &(id, j) in &rows {
             p.id.push(id);
             p.kind.push(self.kind_by_id[id as usize]);
             p.object.push(self.object_by_id[id as usize]);
-            p.pos.push(self.absolute(raw.cell[j], [raw.pos[4 * j], raw.pos[4 * j + 1], raw.pos[4 * j + 2]]));
+            p.pos.push(at(j));
             p.vel.push([raw.vel[4 * j], raw.vel[4 * j + 1], raw.vel[4 * j + 2]]);
             p.rho.push(raw.pos[4 * j + 3]);
         }
-        Ok(p)
+        let mut removed: Vec<RemovedOnGpu> = (0..self.n as usize)
+            .filter(|&j| raw.id[j] & REMOVED != 0)
+            .map(|j| {
+                let id = raw.id[j] & MAX_ID;
+                RemovedOnGpu { id, object: self.object_by_id[id as usize], pos: at(j), rho: raw.pos[4 * j + 3] }
+            })
+            .collect();
+        removed.sort_unstable_by_key(|r| r.id);
+        Ok((p, removed))
     }
 
     /// Position, m, of a cell-relative position in cell `cell`.

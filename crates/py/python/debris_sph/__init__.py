@@ -15,6 +15,7 @@ from ._case import Case
 from ._result import Result, Snapshot, open
 from ._run import resume, run
 from ._ensemble import ensemble
+from ._study import convergence
 
 __version__ = _rust_version()
-__all__ = ["Case", "CaseError", "Result", "SimulationError", "Snapshot", "ensemble", "open", "resume", "run"]
+__all__ = ["Case", "CaseError", "Result", "SimulationError", "Snapshot", "convergence", "ensemble", "open", "resume", "run"]

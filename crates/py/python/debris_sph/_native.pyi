@@ -35,5 +35,21 @@ def run(
     snapshots: bool = True,
     callback: Optional[Callable[[Dict[str, Any]], Any]] = None,
     every: float = 0.2,
+    backend: str = "cpu",
+) -> Dict[str, Any]: ...
+def resume(
+    out: _Path,
+    threads: Optional[int] = None,
+    callback: Optional[Callable[[Dict[str, Any]], Any]] = None,
+    every: float = 0.2,
+) -> Dict[str, Any]: ...
+def convergence(
+    case: NativeCase,
+    dps: List[float],
+    measure: Optional[str] = None,
+    variants: List[str] = ...,
+    threads: Optional[int] = None,
+    callback: Optional[Callable[[Dict[str, Any]], Any]] = None,
+    every: float = 0.2,
 ) -> Dict[str, Any]: ...
 def version() -> str: ...

@@ -38,7 +38,8 @@ def run(
     """Run a case to its t_end and return its :class:`Result`.
 
     case: a :class:`Case` or the path of a case file.
-    backend: ``"cpu"`` (the GPU backend is not available yet).
+    backend: ``"cpu"``, or ``"gpu"`` (sph-gpu through Vulkan: DBC and mDBC walls, no floating
+        bodies or moving walls yet, no checkpoints; the same output file).
     threads: worker threads (default: all cores).
     out: output folder (default ``out/<case name>``).
     progress: ``True`` for a tqdm bar when tqdm is installed, ``False`` for none, or a callable
@@ -51,8 +52,8 @@ def run(
     """
     if not isinstance(case, Case):
         case = Case.load(case)
-    if backend != "cpu":
-        raise ValueError(f"backend {backend!r}: only 'cpu' is available in this build")
+    if backend not in ("cpu", "gpu"):
+        raise ValueError(f"backend {backend!r}: 'cpu' or 'gpu'")
     out_dir = os.fspath(out) if out is not None else os.path.join("out", case.name)
     bar = None
     callback = None
@@ -61,7 +62,7 @@ def run(
     elif progress:
         callback, bar = _tqdm_callback(case.t_end)
     try:
-        summary = _native.run(case._native, out_dir, threads=threads, snapshots=snapshots, callback=callback, every=every)
+        summary = _native.run(case._native, out_dir, threads=threads, snapshots=snapshots, callback=callback, every=every, backend=backend)
     finally:
         if bar is not None:
             bar.close()
