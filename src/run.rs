@@ -195,10 +195,12 @@ pub fn run_gpu(case: &Case, opts: &RunOptions, progress: &mut dyn FnMut(&Progres
     let built = case.build().map_err(|e| fail(e.into()))?;
     let writer = RunWriter::create(&opts.out_dir, case, &built).map_err(|e| fail(e.into()))?;
     let _ = std::fs::remove_file(checkpoint_path(&opts.out_dir, &case.file.name));
+    let stepper = GpuStepper::new(gpu);
+    writer.set_backend(&stepper.describe()).map_err(|e| fail(e.into()))?;
     let cursor = Cursor { next_gauge: built.gauge_interval, next_out: built.output_interval, last_out: 0.0 };
     let mut state = Loop::new(case, built, writer, opts, cursor, (0.0, 0.0)).map_err(fail)?;
     state.checkpoint = None;
-    state.gpu = Some(GpuStepper::new(gpu));
+    state.gpu = Some(stepper);
     state.finish(opts, progress, true)
 }
 

@@ -65,6 +65,9 @@ fn dambreak_2d_on_the_gpu_writes_the_cpu_runs_file() {
     assert!(worst < 2e-6, "max |Δx| = {worst} m");
     let status = |f: &hdf5::File| f.attr("status").unwrap().read_scalar::<hdf5::types::VarLenUnicode>().unwrap().to_string();
     assert_eq!(status(&gf), "finished");
+    let backend = |f: &hdf5::File| f.group("run").unwrap().attr("backend").unwrap().read_scalar::<hdf5::types::VarLenUnicode>().unwrap().to_string();
+    assert_eq!(backend(&gf), g.backend);
+    assert_eq!(backend(&cf), "cpu");
     let _ = std::fs::remove_dir_all(&gdir);
     let _ = std::fs::remove_dir_all(&cdir);
 }

@@ -101,7 +101,14 @@ impl RunWriter {
             gauge_rows: 0,
             compress: hdf5::filters::deflate_available(),
         };
+        writer.set_backend("cpu")?;
         Ok(writer)
+    }
+
+    /// Record where the steps run (`/run` attribute `backend`: `cpu`, or the GPU adapter).
+    pub fn set_backend(&self, backend: &str) -> Result<(), OutputError> {
+        let run: Group = self.file.group("run").map_err(|source| OutputError::Hdf5 { path: self.path.clone(), source })?;
+        set_str(&run, "backend", backend).map_err(|source| OutputError::Hdf5 { path: self.path.clone(), source })
     }
 
     /// Reopen the run file in `dir` of an interrupted run of `case` to continue it from a
