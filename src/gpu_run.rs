@@ -6,8 +6,9 @@
 //! exactly as for a CPU run: one HDF5 layout, one gauge code. The mirror doubles the particle
 //! memory on the host, not on the GPU.
 //!
-//! Cases with floating bodies, moving walls or the Verlet integrator are refused with the
-//! backend's error (DBC and mDBC walls run). GPU runs write no checkpoints yet.
+//! Cases with floating bodies, moving mDBC walls or the Verlet integrator are refused with the
+//! backend's error (DBC and mDBC walls run, DBC walls also with a prescribed motion). GPU runs
+//! write no checkpoints yet.
 
 use crate::run::RunError;
 use sph_core::watchdog::{RemovalReason, RemovedParticle};

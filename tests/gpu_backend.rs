@@ -19,16 +19,22 @@ fn read(f: &hdf5::File, path: &str) -> Vec<f64> {
     f.dataset(path).unwrap().read_raw::<f64>().unwrap()
 }
 
-#[test]
-fn dambreak_2d_on_the_gpu_writes_the_cpu_runs_file() {
+/// The 2D dam break at dp = L/20 with a floor probe, and `extra` case text appended.
+fn dambreak_2d(extra: &str) -> Case {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases");
-    let text = std::fs::read_to_string(dir.join("dambreak-2d.toml")).unwrap() + "\n[[gauges.point]]\nname = \"p_floor\"\nposition = [0.05, 0.0, 0.01]\n";
+    let text = std::fs::read_to_string(dir.join("dambreak-2d.toml")).unwrap() + "\n[[gauges.point]]\nname = \"p_floor\"\nposition = [0.05, 0.0, 0.01]\n" + extra;
     let mut c = Case::from_text_in(&text, "dambreak-2d.toml + p_floor", Some(dir)).unwrap();
     c.set_dp(0.0073, "test").unwrap();
     c.set_t_end(0.02, "test").unwrap();
-    let (gdir, cdir) = (tmp("gpu"), tmp("cpu"));
-    let g = run_gpu(&c, &RunOptions { out_dir: gdir.clone(), snapshots: true }, &mut |_| Control::Continue).unwrap_or_else(|e| panic!("{e}"));
-    let s = run(&c, &RunOptions { out_dir: cdir.clone(), snapshots: true }, &mut |_| Control::Continue).unwrap();
+    c
+}
+
+/// Run `c` on both backends and compare the files; returns how far the boundary particles moved
+/// on the GPU between the first and the last snapshot (m).
+fn gpu_matches_cpu(c: &Case, tag: &str) -> f64 {
+    let (gdir, cdir) = (tmp(&format!("{tag}-gpu")), tmp(&format!("{tag}-cpu")));
+    let g = run_gpu(c, &RunOptions { out_dir: gdir.clone(), snapshots: true }, &mut |_| Control::Continue).unwrap_or_else(|e| panic!("{e}"));
+    let s = run(c, &RunOptions { out_dir: cdir.clone(), snapshots: true }, &mut |_| Control::Continue).unwrap();
     assert!(g.backend.starts_with("gpu: "), "{}", g.backend);
     assert_eq!(s.backend, "cpu");
     assert_eq!(g.steps, s.steps);
@@ -44,7 +50,7 @@ fn dambreak_2d_on_the_gpu_writes_the_cpu_runs_file() {
         let (a, b) = (read(&gf, path), read(&cf, path));
         assert_eq!(a.len(), b.len());
         let worst = a.iter().zip(&b).filter(|(x, y)| x.is_finite() || y.is_finite()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
-        println!("{path}: max |GPU − CPU| = {worst:.3e}");
+        println!("{tag} {path}: max |GPU − CPU| = {worst:.3e}");
         assert!(worst < tol, "{path}: max difference {worst}");
         assert!(a.iter().zip(&b).all(|(x, y)| x.is_finite() == y.is_finite()), "{path}: NaN at the same samples");
     }
@@ -57,19 +63,41 @@ fn dambreak_2d_on_the_gpu_writes_the_cpu_runs_file() {
     assert_eq!(gs.dataset("id").unwrap().read_raw::<u32>().unwrap(), cs.dataset("id").unwrap().read_raw::<u32>().unwrap());
     let (gr, cr) = (gs.dataset("density").unwrap().read_raw::<f32>().unwrap(), cs.dataset("density").unwrap().read_raw::<f32>().unwrap());
     let worst = gr.iter().zip(&cr).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
-    println!("last snapshot: max |Δρ| = {worst:.3e} kg/m³");
+    println!("{tag} last snapshot: max |Δρ| = {worst:.3e} kg/m³");
     assert!(worst < 2e-2, "max |Δρ| = {worst} kg/m³");
     let (gx, cx) = (gs.dataset("position").unwrap().read_raw::<f64>().unwrap(), cs.dataset("position").unwrap().read_raw::<f64>().unwrap());
     let worst = gx.iter().zip(&cx).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-    println!("last snapshot: max |Δx| = {worst:.3e} m");
+    println!("{tag} last snapshot: max |Δx| = {worst:.3e} m");
     assert!(worst < 2e-6, "max |Δx| = {worst} m");
     let status = |f: &hdf5::File| f.attr("status").unwrap().read_scalar::<hdf5::types::VarLenUnicode>().unwrap().to_string();
     assert_eq!(status(&gf), "finished");
     let backend = |f: &hdf5::File| f.group("run").unwrap().attr("backend").unwrap().read_scalar::<hdf5::types::VarLenUnicode>().unwrap().to_string();
     assert_eq!(backend(&gf), g.backend);
     assert_eq!(backend(&cf), "cpu");
+    let first = gf.group("snapshots/000000").unwrap();
+    let (x0, kind) = (first.dataset("position").unwrap().read_raw::<f64>().unwrap(), first.dataset("kind").unwrap().read_raw::<u8>().unwrap());
+    let moved = (0..kind.len()).filter(|&i| kind[i] == 1).map(|i| (0..3).map(|a| (gx[3 * i + a] - x0[3 * i + a]).powi(2)).sum::<f64>().sqrt()).fold(0.0, f64::max);
     let _ = std::fs::remove_dir_all(&gdir);
     let _ = std::fs::remove_dir_all(&cdir);
+    moved
+}
+
+#[test]
+fn dambreak_2d_on_the_gpu_writes_the_cpu_runs_file() {
+    assert_eq!(gpu_matches_cpu(&dambreak_2d(""), "dambreak"), 0.0, "fixed walls stay");
+}
+
+#[test]
+fn a_swing_gate_moves_on_the_gpu_as_on_the_cpu() {
+    // The Stolle gate's assumed opening (0.3 s) on a DBC gate 2 dp thick in front of the column,
+    // hinged at its top and opening downstream.
+    let gate = "\n[[obstacle]]\nname = \"gate\"\nmin = [0.146, 0.0, 0.0]\nmax = [0.1606, 0.0, 0.3]\n\
+                motion = { type = \"rotation\", centre = [0.1533, 0.0, 0.3], axis = [0.0, -1.0, 0.0], file = \"data/stolle_swing_gate_T0.30s.csv\" }\n";
+    let mut c = dambreak_2d(gate);
+    c.set_t_end(0.05, "test").unwrap();
+    let moved = gpu_matches_cpu(&c, "swing gate");
+    println!("the gate's bottom moved {moved:.4} m");
+    assert!(moved > 5e-3, "the gate moved {moved} m");
 }
 
 #[test]

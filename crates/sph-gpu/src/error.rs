@@ -37,4 +37,4 @@ pub enum GpuError {
 }
 
 /// The message a case with floating bodies or moving walls gets.
-pub const NO_MOVING: &str = "the gpu backend does not support floating bodies / moving boundaries yet";
+pub const NO_MOVING: &str = "the gpu backend does not support floating bodies yet";

@@ -8,7 +8,7 @@ use crate::error::GpuError;
 const COMMON: &str = include_str!("shaders/common.wgsl");
 
 /// (name, source, needs common.wgsl)
-const SHADERS: [(&str, &str, bool); 8] = [
+const SHADERS: [(&str, &str, bool); 9] = [
     ("cell_keys", include_str!("shaders/cell_keys.wgsl"), true),
     ("counting_sort", include_str!("shaders/counting_sort.wgsl"), false),
     ("prefix_sum", include_str!("shaders/prefix_sum.wgsl"), false),
@@ -17,6 +17,7 @@ const SHADERS: [(&str, &str, bool); 8] = [
     ("dt_reduce", include_str!("shaders/dt_reduce.wgsl"), true),
     ("symplectic", include_str!("shaders/symplectic.wgsl"), true),
     ("mdbc", include_str!("shaders/mdbc.wgsl"), true),
+    ("motion", include_str!("shaders/motion.wgsl"), true),
 ];
 
 pub struct Pipelines {
@@ -28,6 +29,7 @@ pub struct Pipelines {
     pub dt_reduce: wgpu::ComputePipeline,
     pub symplectic: wgpu::ComputePipeline,
     pub mdbc: wgpu::ComputePipeline,
+    pub motion: wgpu::ComputePipeline,
 }
 
 /// Threads per workgroup of the per-particle passes (`WG` in the shaders).
@@ -50,6 +52,7 @@ impl Pipelines {
             dt_reduce: next(),
             symplectic: next(),
             mdbc: next(),
+            motion: next(),
         })
     }
 }

@@ -1,4 +1,5 @@
-//! `GpuSimulation`: sph-core's `Simulation` (symplectic scheme, DBC and mDBC walls) with the
+//! `GpuSimulation`: sph-core's `Simulation` (symplectic scheme, DBC and mDBC walls, moving DBC
+//! walls) with the
 //! particle data on the GPU. One step is one command submission:
 //!
 //! cell keys → counting sort → reorder (set B → A) → mDBC + interaction (A) → dt maxima →
@@ -8,11 +9,14 @@
 //! The symplectic state n is set A itself, so that no state is copied between the stages; the
 //! second stage reads the working set through the sort's permutation instead of reordering it
 //! (particles move a fraction of a cell in dt/2, so the access stays nearly in order). Only the
-//! status words (dt, maxima, errors, removals: 40 bytes) come back per step.
+//! status words (dt, maxima, errors, removals: 40 bytes) come back per step. With walls moved by
+//! a prescribed motion (`motion.rs`), dt comes back after the predictor too, the host uploads the
+//! poses at t + dt/2 and t + dt, and the motion pass places the walls after each stage.
 
 use crate::buffers::{Buffers, ParticleSet, READBACK_BYTES};
 use crate::context::GpuContext;
 use crate::error::{GpuError, NO_MOVING};
+use crate::motion::{Moving, MovingPose};
 use crate::params::GpuParams;
 use crate::pipelines::{groups, Pipelines};
 use crate::sort::{entries, CountingSort};
@@ -102,6 +106,14 @@ pub struct GpuSimulation {
     any_mdbc: bool,
     /// Ghost vectors and normals of the boundary particles (by id).
     wall_bytes: u64,
+    /// Walls and obstacles with a prescribed motion, their pose buffers (t + dt/2, t + dt) and
+    /// the motion pass on set B with each.
+    moving: Moving,
+    pose_bufs: [wgpu::Buffer; 2],
+    bg_motion: [wgpu::BindGroup; 2],
+    motion_bytes: u64,
+    /// Domain (min, max), m: moving objects must stay in it.
+    domain: ([f64; 3], [f64; 3]),
     time: f64,
     stats: GpuStats,
     /// Order each cell's particles by slot after the sort (deterministic runs).
@@ -115,8 +127,9 @@ impl GpuSimulation {
         Self::with_context(GpuContext::new()?, params, particles, objects, rest)
     }
 
-    pub fn with_context(ctx: GpuContext, params: Params, particles: Particles, objects: Vec<ObjectInfo>, rest: RestFrame) -> Result<Self, GpuError> {
+    pub fn with_context(ctx: GpuContext, params: Params, mut particles: Particles, objects: Vec<ObjectInfo>, rest: RestFrame) -> Result<Self, GpuError> {
         validate(&params, &particles, &objects, &rest)?;
+        let moving = Moving::new(&objects, &particles, &rest);
         let s = &params.settings;
         let n = particles.len();
         if n > MAX_ID as usize {
@@ -139,6 +152,13 @@ impl GpuSimulation {
         }
         if shape.cell_count() as u64 * 2 + 2 > u32::MAX as u64 / 2 {
             return Err(GpuError::TooLarge(format!("{} cells", shape.cell_count())));
+        }
+        let domain = (s.domain_min, s.domain_max);
+        let two_d = params.dim == Dim::Two;
+        if !moving.is_empty() {
+            // As sph-core's Simulation::new: the moving objects at their pose at t = 0.
+            moving.poses(0.0, &shape, &rest, &objects, domain, two_d)?;
+            moving.place(0.0, &mut particles, &rest);
         }
         let gp = GpuParams::new(&params, &shape, n);
         let pipes = Pipelines::new(&ctx)?;
@@ -217,6 +237,23 @@ impl GpuSimulation {
             "symplectic",
             &[&params_buf, &a.pos, &a.vel, &a.cell, &a.id, &b.pos, &b.vel, &b.cell, &b.id, &buf.ace, &buf.status],
         );
+        // Moving walls: rest positions relative to each object's reference point, and the poses
+        // at t + dt/2 (0) and t + dt (1), rewritten every step.
+        let rest_local = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("moving rest positions"),
+            contents: bytemuck::cast_slice(&moving.rest_local),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let motion_bytes = if moving.is_empty() { 0 } else { 16 * moving.rest_local.len() as u64 };
+        let pose_bufs = [0, 1].map(|_| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("moving poses"),
+                size: (std::mem::size_of::<MovingPose>() * moving.objects.len().max(1)) as u64,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        });
+        let bg_motion = [0, 1].map(|k| group(&pipes.motion, 0, "motion", &[&params_buf, &b.pos, &b.vel, &b.cell, &b.id, &rest_local, &pose_bufs[k]]));
         let bg_stage = [0u32, 1].map(|st| {
             let u = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("stage"),
@@ -279,6 +316,11 @@ impl GpuSimulation {
             bg_mdbc,
             any_mdbc,
             wall_bytes,
+            moving,
+            pose_bufs,
+            bg_motion,
+            motion_bytes,
+            domain,
             time: 0.0,
             stats,
             stable: true,
@@ -343,6 +385,10 @@ impl GpuSimulation {
         if self.any_mdbc {
             v.push(("mdbc wall vectors (boundary particles)".into(), self.wall_bytes, true));
         }
+        if !self.moving.is_empty() {
+            v.push(("moving rest positions (boundary particles)".into(), self.motion_bytes, true));
+            v.push(("moving poses".into(), 2 * self.pose_bufs[0].size(), false));
+        }
         v.push(("params + stage uniforms".into(), (std::mem::size_of::<GpuParams>() + 32) as u64, false));
         v
     }
@@ -374,6 +420,29 @@ impl GpuSimulation {
             pass.set_bind_group(1, &self.bg_stage[0], &[]);
             pass.dispatch_workgroups(groups(self.n), 1, 1);
         }
+        if !self.moving.is_empty() {
+            // The poses need this step's dt: read it back, upload the poses at t + dt/2 and
+            // t + dt, and place the moving particles of the predicted state.
+            enc.copy_buffer_to_buffer(&self.buf.status, 0, &self.buf.readback, 0, 32);
+            self.ctx.queue.submit([enc.finish()]);
+            let bytes = self.ctx.map_read(&self.buf.readback)?;
+            let w: &[u32] = bytemuck::cast_slice(&bytes[..32]);
+            let dt = f32::from_bits(w[3]) as f64;
+            if !(dt.is_finite() && dt > 0.0) {
+                let f = |k: usize| f32::from_bits(w[k]) as f64;
+                return Err(SimError::BadTimeStep { dt, time: self.time, step: self.stats.steps, ace_max: f(0).sqrt(), vel_max: f(1).sqrt() }.into());
+            }
+            let two_d = self.params.dim == Dim::Two;
+            for (k, t) in [self.time + 0.5 * dt, self.time + dt].into_iter().enumerate() {
+                let poses = self.moving.poses(t, &self.shape, &self.rest, &self.objects, self.domain, two_d)?;
+                self.ctx.queue.write_buffer(&self.pose_bufs[k], 0, bytemuck::cast_slice(&poses));
+            }
+            enc = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("step, second stage") });
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("motion, t + dt/2"), timestamp_writes: None });
+            pass.set_pipeline(&self.pipes.motion);
+            pass.set_bind_group(0, &self.bg_motion[0], &[]);
+            pass.dispatch_workgroups(groups(self.n), 1, 1);
+        }
         self.encode_sort(&mut enc, false);
         self.encode_interaction(&mut enc, 1);
         {
@@ -382,6 +451,11 @@ impl GpuSimulation {
             pass.set_bind_group(0, &self.bg_symp, &[]);
             pass.set_bind_group(1, &self.bg_stage[1], &[]);
             pass.dispatch_workgroups(groups(self.n), 1, 1);
+            if !self.moving.is_empty() {
+                pass.set_pipeline(&self.pipes.motion);
+                pass.set_bind_group(0, &self.bg_motion[1], &[]);
+                pass.dispatch_workgroups(groups(self.n), 1, 1);
+            }
         }
         let removal_bin = 2 * self.shape.cell_count() as u64;
         enc.copy_buffer_to_buffer(&self.buf.status, 0, &self.buf.readback, 0, 32);
@@ -550,8 +624,11 @@ fn validate(params: &Params, particles: &Particles, objects: &[ObjectInfo], rest
     if particles.count(ParticleKind::Fluid) == 0 {
         return Err(SimError::Setup("the case has no fluid particles".into()).into());
     }
-    if objects.iter().any(|o| o.moves() || o.kind == ParticleKind::Floating) {
+    if objects.iter().any(|o| o.kind == ParticleKind::Floating) {
         return Err(GpuError::Unsupported(NO_MOVING.into()));
+    }
+    if let Some(o) = objects.iter().find(|o| o.motion.is_some() && matches!(o.boundary, BoundaryCondition::Mdbc(_))) {
+        return Err(GpuError::Unsupported(format!("the gpu backend moves DBC walls only: '{}' is an mDBC wall with a prescribed motion", o.name)));
     }
     if let Integrator::Verlet { .. } = s.integrator {
         return Err(GpuError::Unsupported("the gpu backend runs the symplectic integrator only".into()));

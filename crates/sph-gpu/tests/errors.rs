@@ -7,7 +7,7 @@ use sph_core::{DensityDiffusion, Dim, ObjectInfo};
 use sph_gpu::{GpuError, GpuSimulation, NO_MOVING};
 
 #[test]
-fn floating_bodies_and_moving_walls_are_refused() {
+fn floating_bodies_are_refused() {
     let (params, particles, mut objects, rest) = common::dam_break(Dim::Two, DensityDiffusion::None);
     objects[1] = ObjectInfo::floating("tank", BoundaryCondition::Dbc);
     match GpuSimulation::with_context(common::context(), params, particles, objects, rest) {
@@ -15,6 +15,30 @@ fn floating_bodies_and_moving_walls_are_refused() {
         Err(e) => panic!("wrong error: {e}"),
         Ok(_) => panic!("a floating body was accepted"),
     }
+}
+
+#[test]
+fn moving_mdbc_walls_are_refused_and_a_gate_leaving_the_domain_stops_the_run() {
+    use sph_core::boundary::Slip;
+    let (params, particles, mut objects, rest) = common::dam_break_gate(common::lift_gate());
+    objects[2].boundary = BoundaryCondition::Mdbc(Slip::Vel0);
+    match GpuSimulation::with_context(common::context(), params, particles, objects, rest) {
+        Err(GpuError::Unsupported(m)) => assert!(m.contains("'gate' is an mDBC wall with a prescribed motion"), "{m}"),
+        Err(e) => panic!("wrong error: {e}"),
+        Ok(_) => panic!("a moving mDBC wall was accepted"),
+    }
+    // The lift gate rises 0.2 m, past the domain's top (0.1 m above the tank): the run stops
+    // naming a gate particle, as on the CPU.
+    let (params, particles, objects, rest) = common::dam_break_gate(common::lift_gate());
+    let mut gpu = GpuSimulation::with_context(common::context(), params, particles, objects, rest).unwrap();
+    let err = loop {
+        match gpu.step() {
+            Ok(_) if gpu.time() < 0.2 => {}
+            Ok(_) => panic!("the gate left the domain without an error"),
+            Err(e) => break e.to_string(),
+        }
+    };
+    assert!(err.contains("gate"), "{err}");
 }
 
 #[test]

@@ -36,23 +36,26 @@ fn sorted_by_id(p: &Particles) -> Vec<usize> {
 
 /// The CPU run: its particles after STEPS steps and its dt of every step.
 struct Reference {
-    dim: Dim,
-    diffusion: DensityDiffusion,
-    walls: BoundaryCondition,
+    /// What the scene is, for messages.
+    label: String,
+    make: Box<dyn Fn() -> common::Scene>,
     particles: Particles,
     dts: Vec<f64>,
 }
 
 fn cpu_run(dim: Dim, diffusion: DensityDiffusion, walls: BoundaryCondition) -> Reference {
-    let (params, particles, objects, rest) = common::dam_break_with(dim, diffusion, walls);
+    cpu_run_of(format!("{dim:?} {diffusion:?} {walls:?}"), Box::new(move || common::dam_break_with(dim, diffusion, walls)))
+}
+
+fn cpu_run_of(label: String, make: Box<dyn Fn() -> common::Scene>) -> Reference {
+    let (params, particles, objects, rest) = make();
     let mut cpu = Simulation::new(params, particles, objects, rest).unwrap();
     let dts = (0..STEPS).map(|_| cpu.step().unwrap().dt).collect();
-    Reference { dim, diffusion, walls, particles: cpu.particles().clone(), dts }
+    Reference { label, make, particles: cpu.particles().clone(), dts }
 }
 
 fn gpu_against(r: &Reference, broken: BrokenTerms) -> Diff {
-    let (dim, diffusion) = (r.dim, r.diffusion);
-    let (params, particles, objects, rest) = common::dam_break_with(dim, diffusion, r.walls);
+    let (params, particles, objects, rest) = (r.make)();
     let mut gpu = GpuSimulation::with_context(common::context(), params, particles, objects, rest).unwrap();
     gpu.break_terms(broken);
     let mut d = Diff::default();
@@ -85,7 +88,7 @@ fn gpu_against(r: &Reference, broken: BrokenTerms) -> Diff {
     d.rho_rms = (s_rho / n).sqrt();
     d.vel_rms = (s_vel / n).sqrt();
     d.pos_rms = (s_pos / n).sqrt();
-    eprintln!("{dim:?} {diffusion:?} {:?} {broken:?}: {d:?} ({} particles)", r.walls, ci.len());
+    eprintln!("{} {broken:?}: {d:?} ({} particles)", r.label, ci.len());
     d
 }
 
@@ -119,9 +122,12 @@ fn check(d: &Diff) -> Result<(), String> {
 }
 
 fn assert_parity(dim: Dim, diffusion: DensityDiffusion, walls: BoundaryCondition) {
-    let r = cpu_run(dim, diffusion, walls);
+    assert_parity_of(cpu_run(dim, diffusion, walls));
+}
+
+fn assert_parity_of(r: Reference) {
     let d = gpu_against(&r, BrokenTerms::default());
-    check(&d).unwrap_or_else(|e| panic!("GPU and CPU differ, {dim:?} {diffusion:?} {walls:?}: {e}"));
+    check(&d).unwrap_or_else(|e| panic!("GPU and CPU differ, {}: {e}", r.label));
     // The run did something: the flow is well under way.
     assert!(d.v_scale > 0.2, "max |v| = {} m/s", d.v_scale);
 }
@@ -193,4 +199,21 @@ fn two_runs_give_the_same_bits() {
     assert_eq!(p1.rho, p2.rho);
     assert_eq!(p1.vel, p2.vel);
     assert_eq!(p1.pos, p2.pos);
+}
+
+/// A lift gate (translation) and a swing gate (rotation about its top edge) in front of the
+/// column, driven by time series: the moving DBC walls of the Stolle scene, on both backends.
+#[test]
+fn moving_gates_match_the_cpu() {
+    for (name, motion) in [("lift", common::lift_gate()), ("swing", common::swing_gate())] {
+        let m = motion.clone();
+        let r = cpu_run_of(format!("2D DBC, {name} gate"), Box::new(move || common::dam_break_gate(m.clone())));
+        // The gate moved: its particles are away from their rest positions on the CPU.
+        let (_, p0, _, _) = common::dam_break_gate(motion);
+        let gate = |p: &Particles| (0..p.len()).filter(|&i| p.object[i] == 2).map(|i| (p.id[i], p.pos.get(i))).collect::<std::collections::BTreeMap<_, _>>();
+        let (a, b) = (gate(&p0), gate(&r.particles));
+        let moved = a.iter().map(|(id, x)| (0..3).map(|k| (x[k] - b[id][k]).powi(2)).sum::<f64>().sqrt()).fold(0.0, f64::max);
+        assert!(moved > 2e-3, "{name} gate moved {moved} m");
+        assert_parity_of(r);
+    }
 }

@@ -34,6 +34,7 @@ use sph_core::boundary::BoundaryCondition;
 use sph_core::geometry::{Face, Hydrostatic, Lattice, SceneBuilder};
 use sph_core::eos::Tait;
 use sph_core::{ArtificialViscosity, DensityDiffusion, Dim, Integrator, ObjectInfo, Params, Particles, Settings};
+use sph_core::boundary::motion::{Motion, TimeSeries};
 use sph_core::boundary::RestFrame;
 
 /// A small dam break with DBC walls: a water column at the left of an open tank, hydrostatic
@@ -42,8 +43,35 @@ pub fn dam_break(dim: Dim, diffusion: DensityDiffusion) -> (Params, Particles, V
     dam_break_with(dim, diffusion, BoundaryCondition::Dbc)
 }
 
+/// What a scene builds into: the inputs of `Simulation::new` and `GpuSimulation::new`.
+pub type Scene = (Params, Particles, Vec<ObjectInfo>, RestFrame);
+
 /// [`dam_break`] with the walls' boundary condition chosen.
-pub fn dam_break_with(dim: Dim, diffusion: DensityDiffusion, walls: BoundaryCondition) -> (Params, Particles, Vec<ObjectInfo>, RestFrame) {
+pub fn dam_break_with(dim: Dim, diffusion: DensityDiffusion, walls: BoundaryCondition) -> Scene {
+    dam_break_built(dim, diffusion, walls, None)
+}
+
+/// The 2D dam break with a DBC gate (object 2) 2 dp thick right in front of the column, moved by
+/// `motion`.
+pub fn dam_break_gate(motion: Motion) -> Scene {
+    dam_break_built(Dim::Two, DensityDiffusion::Molteni { delta: 0.1 }, BoundaryCondition::Dbc, Some(motion))
+}
+
+/// A lift gate: up by 0.2 m in 0.1 s along a cosine ramp.
+pub fn lift_gate() -> Motion {
+    let t: Vec<f64> = (0..=100).map(|k| k as f64 * 1e-3).collect();
+    let d: Vec<f64> = t.iter().map(|&t| 0.2 * (0.5 - 0.5 * (std::f64::consts::PI * t / 0.1).cos())).collect();
+    Motion::Translation { direction: [0.0, 0.0, 1.0], displacement: TimeSeries::new(t, d).unwrap() }
+}
+
+/// A swing gate hinged at its top edge (x = 0.11 m, z = 0.25 m): 90° in 0.2 s, opening downstream.
+pub fn swing_gate() -> Motion {
+    let t: Vec<f64> = (0..=200).map(|k| k as f64 * 1e-3).collect();
+    let a: Vec<f64> = t.iter().map(|&t| -std::f64::consts::FRAC_PI_2 * (0.5 - 0.5 * (std::f64::consts::PI * t / 0.2).cos())).collect();
+    Motion::Rotation { centre: [0.11, 0.0, 0.25], axis: [0.0, 1.0, 0.0], angle: TimeSeries::new(t, a).unwrap() }
+}
+
+fn dam_break_built(dim: Dim, diffusion: DensityDiffusion, walls: BoundaryCondition, gate: Option<Motion>) -> Scene {
     let (dp, column, tank, depth) = match dim {
         Dim::Two => (0.005, [0.1, 0.0, 0.2], [0.4, 0.0, 0.3], 0.0),
         Dim::Three => (0.01, [0.1, 0.1, 0.2], [0.3, 0.1, 0.25], 0.1),
@@ -80,6 +108,9 @@ pub fn dam_break_with(dim: Dim, diffusion: DensityDiffusion, walls: BoundaryCond
     scene
         .fluid("column", lat.voxel_box([0.0; 3], column), [0.0; 3])
         .wall("tank", lat.voxel_box([0.0; 3], tank), faces, 2, walls);
+    if let Some(m) = gate {
+        scene.obstacle("gate", lat.voxel_box([column[0], 0.0, 0.0], [column[0] + 2.0 * dp, 0.0, 0.25]), &[], None, walls).with_motion(m);
+    }
     let eos = Tait::new(params.rho0, params.c0, params.gamma);
     let sc = scene.build(params.rho0, Some(Hydrostatic { eos, g: 9.81, reach: 2.0 * params.h }));
     (params, sc.particles, sc.objects, sc.rest)
