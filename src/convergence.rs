@@ -23,7 +23,7 @@ pub enum StudyError {
     Stopped { variant: String, dp: f64, reason: String, partial: Box<Convergence> },
 }
 
-/// Where a study is: told at the start of every run and every few hundred steps.
+/// Where a study is: told at the start of every run and every [`REPORT_EVERY`] steps.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StudyProgress {
     pub variant: String,
