@@ -3,7 +3,8 @@
 //! allocated.
 //!
 //! `cargo bench --bench gpu_step` (dp list: `GPU_BENCH_DP=0.024,0.011`; seconds per size:
-//! `GPU_BENCH_SECONDS=10`). On a machine without a GPU it runs on Mesa lavapipe (software
+//! `GPU_BENCH_SECONDS=10`); on a machine with a GPU but no toolchain, `scripts/gpu-bench-device.sh`.
+//! On a machine without a GPU it runs on Mesa lavapipe (software
 //! Vulkan), which is a correctness vehicle, not a GPU: its figures say nothing of a real card's.
 
 use debris_sph::case::Case;
@@ -12,7 +13,10 @@ use std::path::Path;
 use std::time::Instant;
 
 fn main() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/dambreak-3d.toml");
+    // The repository at run time (cargo sets it; scripts/gpu-bench-device.sh too, for a binary
+    // carried to another machine), else where it was built.
+    let root = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| env!("CARGO_MANIFEST_DIR").to_string());
+    let path = Path::new(&root).join("cases/dambreak-3d.toml");
     let dps: Vec<f64> = std::env::var("GPU_BENCH_DP")
         .ok()
         .map(|s| s.split(',').map(|v| v.trim().parse().expect("GPU_BENCH_DP: numbers")).collect())
