@@ -79,11 +79,26 @@ impl Variant {
         Ok(Variant { name: name.to_string(), settings })
     }
 
-    /// `base` with this variant's keys set (validated as a case file would be).
+    /// `base` with this variant's keys set (validated as a case file would be). The case is
+    /// checked after each key, so keys that only make sense together (mDBC walls and the layers
+    /// they need) are set in whichever order passes; the error is the first key that never does.
     pub fn apply(&self, base: &Case) -> Result<Case, StudyError> {
         let mut case = base.clone();
-        for (k, v) in &self.settings {
-            case.set_key(k, v.clone(), &format!("variant '{}'", self.name))?;
+        let by = format!("variant '{}'", self.name);
+        let mut left: Vec<&(String, toml::Value)> = self.settings.iter().collect();
+        while !left.is_empty() {
+            let mut first_error = None;
+            let before = left.len();
+            left.retain(|(k, v)| match case.set_key(k, v.clone(), &by) {
+                Ok(()) => false,
+                Err(e) => {
+                    first_error.get_or_insert(e);
+                    true
+                }
+            });
+            if left.len() == before {
+                return Err(first_error.expect("a key was left").into());
+            }
         }
         Ok(case)
     }

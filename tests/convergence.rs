@@ -79,6 +79,14 @@ fn variants_run_beside_the_case_and_bad_ones_are_refused_before_any_run() {
         assert!(Variant::parse(bad).is_err(), "{bad}");
     }
     assert_eq!(Variant::parse("v: constants.gravity = [0, 0, -9.8]; dp=0.1").unwrap().settings.len(), 2);
+    // Keys that only make sense together pass in either order: mDBC walls need 3 layers in 3D.
+    let cube = Case::from_path(Path::new("cases/dambreak-cube.toml")).unwrap();
+    for spec in ["m: formulation.boundary=mdbc; wall[0].layers=3", "m: wall[0].layers=3; formulation.boundary=mdbc"] {
+        let c = Variant::parse(spec).unwrap().apply(&cube).unwrap_or_else(|e| panic!("{spec}: {e}"));
+        assert_eq!(c.file.wall[0].layers, 3);
+    }
+    let e = Variant::parse("m: formulation.boundary=mdbc; wall[0].layers=2").unwrap().apply(&cube).unwrap_err().to_string();
+    assert!(e.contains("at least 3 layers"), "{e}");
 }
 
 #[test]
