@@ -242,11 +242,13 @@ pub fn convergence(base: &Case, spec: &StudySpec, progress: &mut dyn FnMut(&Stud
     let reference = base.reference_for(&measure)?;
     let mut variants = vec![Variant::base()];
     variants.extend(spec.variants.iter().cloned());
+    // Every variant's case before the first run, so that a bad key is refused at once.
+    let mut cases = Vec::with_capacity(variants.len());
     for (i, v) in variants.iter().enumerate() {
         if variants[..i].iter().any(|w| w.name == v.name) {
             return Err(StudyError::Setup(format!("variant name '{}' is used twice", v.name)));
         }
-        v.apply(base)?; // refuse a bad key before the first run
+        cases.push(v.apply(base)?);
     }
     let reference_label = reference.as_ref().map(|(i, _)| {
         let r = &base.file.reference[*i];
@@ -254,12 +256,11 @@ pub fn convergence(base: &Case, spec: &StudySpec, progress: &mut dyn FnMut(&Stud
     });
     let mut study = Convergence { measure: measure.label(), quantity: String::new(), reference: reference_label, rows: Vec::new(), variants: Vec::new() };
     let total = variants.len() * dps.len();
-    for variant in &variants {
-        let case = variant.apply(base)?;
+    for (variant, case) in variants.iter().zip(&cases) {
         let mut runs = Vec::new();
         for &dp in &dps {
             let at = RunAt { variant: &variant.name, dp, run: study.rows.len() + runs.len() + 1, runs: total };
-            match run_one(&case, &at, &measure, reference.as_ref().map(|r| &r.1), progress) {
+            match run_one(case, &at, &measure, reference.as_ref().map(|r| &r.1), progress) {
                 Ok((row, series, quantity)) => {
                     study.quantity = quantity;
                     runs.push((row, series));

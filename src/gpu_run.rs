@@ -11,7 +11,7 @@
 //! write no checkpoints yet.
 
 use crate::run::RunError;
-use sph_core::watchdog::{RemovalReason, RemovedParticle};
+use sph_core::watchdog::{Limits, RemovalReason, RemovedParticle};
 use sph_core::{SimState, Simulation, Stats};
 use sph_gpu::{GpuError, GpuSimulation};
 use std::collections::HashSet;
@@ -63,22 +63,15 @@ impl GpuStepper {
     /// is read from the state they were removed with).
     pub fn sync(&mut self, mirror: &mut Simulation) -> Result<(), RunError> {
         let (particles, removed) = self.sim.download().map_err(|e| gpu_error(e, self.sim.time(), self.sim.stats().steps))?;
-        let params = mirror.params().clone();
-        let s = &params.settings;
+        // The reason from the state it was removed with, by the CPU watchdog's own test: outside
+        // the domain, density out of range, else the displacement limit (which needs the step).
+        let limits = Limits::new(mirror.params());
         let time = self.sim.time();
         for r in removed {
             if !self.logged.insert(r.id) {
                 continue;
             }
-            let outside = (0..3).any(|a| !(r.pos[a] >= s.domain_min[a] && r.pos[a] <= s.domain_max[a]));
-            let rho = r.rho as f64;
-            let reason = if outside {
-                RemovalReason::OutOfDomain
-            } else if !(rho >= s.rho_min && rho <= s.rho_max) {
-                RemovalReason::Density
-            } else {
-                RemovalReason::Displacement
-            };
+            let reason = RemovalReason::from_code(limits.check_fluid(r.pos, [0.0; 3], r.rho, 0.0)).unwrap_or(RemovalReason::Displacement);
             self.removed_by[reason as usize - 1] += 1;
             self.removed_log.push(RemovedParticle { id: r.id, object: r.object, time, pos: r.pos, rho: r.rho, reason });
         }

@@ -186,6 +186,15 @@ extern "C" fn on_signal(sig: libc::c_int) {
     SIGNALLED.store(sig, std::sync::atomic::Ordering::SeqCst);
 }
 
+/// What a loop should do after a signal, if one came.
+fn signal_control() -> run::Control {
+    match SIGNALLED.load(std::sync::atomic::Ordering::SeqCst) {
+        0 => run::Control::Continue,
+        libc::SIGINT => run::Control::Stop("SIGINT".into()),
+        sig => run::Control::Stop(format!("signal {sig}")),
+    }
+}
+
 fn catch_signals() {
     // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
     unsafe {
@@ -220,11 +229,7 @@ fn progress_bar(t_end: f64) -> (ProgressBar, impl FnMut(&Progress) -> run::Contr
         }
         b.set_position((p.time * 1e6).round() as u64);
         b.set_message(format!("t = {:.4}/{:.4} s  {} steps  {:.0} steps/s  {} particles", p.time, p.t_end, p.steps, rate, p.particles));
-        match SIGNALLED.load(std::sync::atomic::Ordering::SeqCst) {
-            0 => run::Control::Continue,
-            libc::SIGINT => run::Control::Stop("SIGINT".into()),
-            sig => run::Control::Stop(format!("signal {sig}")),
-        }
+        signal_control()
     };
     (bar, on_progress)
 }
@@ -321,11 +326,7 @@ fn cmd_study_convergence(args: &CaseArgs, dps: &[f64], measure: Option<String>, 
             b.set_position((p.time * 1e6).round() as u64);
             b.set_message(format!("t = {:.4}/{:.4} s", p.time, p.t_end));
         }
-        match SIGNALLED.load(std::sync::atomic::Ordering::SeqCst) {
-            0 => run::Control::Continue,
-            libc::SIGINT => run::Control::Stop("SIGINT".into()),
-            sig => run::Control::Stop(format!("signal {sig}")),
-        }
+        signal_control()
     });
     if let Some(b) = bar.take() {
         b.finish_and_clear();
