@@ -262,7 +262,9 @@ pub fn convergence(base: &Case, spec: &StudySpec, progress: &mut dyn FnMut(&Stud
             let at = RunAt { variant: &variant.name, dp, run: study.rows.len() + runs.len() + 1, runs: total };
             match run_one(case, &at, &measure, reference.as_ref().map(|r| &r.1), progress) {
                 Ok((row, series, quantity)) => {
-                    study.quantity = quantity;
+                    if !quantity.is_empty() {
+                        study.quantity = quantity;
+                    }
                     runs.push((row, series));
                 }
                 Err(StudyError::Stopped { variant, dp, reason, .. }) => {
@@ -313,8 +315,27 @@ fn run_one(
 ) -> Result<(ConvergenceRow, Series, String), StudyError> {
     let dp = at.dp;
     let mut case = case.clone();
-    case.set_dp(dp, "the convergence study")?;
-    let built = case.build()?;
+    // A case that cannot be made at this spacing (a wall's layers past the domain, a body too
+    // coarse) is a failed row as a blow-up is: the study goes on with the other spacings.
+    let built = match case.set_dp(dp, "the convergence study").and_then(|()| case.build()) {
+        Ok(b) => b,
+        Err(e) => {
+            let row = ConvergenceRow {
+                variant: at.variant.to_string(),
+                dp,
+                particles: 0,
+                steps: 0,
+                wall_s: 0.0,
+                particle_steps: 0,
+                error: f64::NAN,
+                reference_error: f64::NAN,
+                reference_deviation: f64::NAN,
+                peak: f64::NAN,
+                failure: Some(format!("the case cannot be built at this dp: {e}")),
+            };
+            return Ok((row, Vec::new(), String::new()));
+        }
+    };
     let m = Measure::resolve(measure, &built).map_err(StudyError::Setup)?;
     let (t_end, interval) = (built.t_end, built.gauge_interval);
     let mut sim = built.simulation;

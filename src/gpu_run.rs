@@ -93,6 +93,9 @@ impl GpuStepper {
             verlet_vel_m1: Default::default(),
             verlet_rho_m1: Vec::new(),
             verlet_since_euler: 0,
+            // Prescribed motions are evaluated anew at `time` by the restore.
+            poses: mirror.poses().to_vec(),
+            bodies: Vec::new(),
         };
         mirror.restore(state)?;
         Ok(())

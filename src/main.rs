@@ -274,7 +274,7 @@ fn report_result(result: std::result::Result<RunSummary, run::RunFailure>, what:
                 print_summary(s);
             }
             if let (run::RunError::Interrupted { .. }, Some(s)) = (&failure.error, &failure.summary) {
-                if s.bodies.is_empty() && s.backend == "cpu" {
+                if s.backend == "cpu" {
                     let dir = s.output.parent().map_or_else(|| ".".into(), |d| d.display().to_string());
                     eprintln!("debris-sph: checkpoint written; continue with: debris-sph run --resume {dir}");
                 }

@@ -232,7 +232,7 @@ pub fn resume(dir: &Path, progress: &mut dyn FnMut(&Progress) -> Control) -> Res
     found.sort();
     let path = match found.as_slice() {
         [one] => one.clone(),
-        [] => return Err(no("it holds no checkpoint (*.checkpoint.h5): runs write one at every output interval and when interrupted; runs with floating bodies and GPU runs write none".into())),
+        [] => return Err(no("it holds no checkpoint (*.checkpoint.h5): runs on the CPU write one at every output interval and when interrupted; GPU runs write none".into())),
         many => return Err(no(format!("it holds several checkpoints: {many:?}"))),
     };
     let ck = Checkpoint::read(&path).map_err(|e| fail(e.into()))?;
@@ -277,7 +277,7 @@ struct Loop {
     particles_initial: usize,
     cursor: Cursor,
     snapshots_on: bool,
-    /// None for runs with floating bodies and GPU runs (not covered by checkpoints).
+    /// None for GPU runs (not covered by checkpoints).
     checkpoint: Option<CheckpointTarget>,
     /// The GPU backend, when the steps run there; `built.simulation` is then its mirror.
     gpu: Option<GpuStepper>,
@@ -285,18 +285,13 @@ struct Loop {
 
 impl Loop {
     fn new(case: &Case, built: BuiltCase, writer: RunWriter, opts: &RunOptions, cursor: Cursor, before: (f64, f64)) -> Result<Loop, RunError> {
-        let has_bodies = built.simulation.body_dynamics().is_some();
-        let checkpoint = if has_bodies {
-            None
-        } else {
-            Some(CheckpointTarget {
-                path: checkpoint_path(&opts.out_dir, &case.file.name),
-                case_toml: case.to_toml()?,
-                case_origin: case.origin.clone(),
-                // Absolute, so that a resume from another folder finds the case's data files.
-                case_dir: case.base_dir().map(|d| std::fs::canonicalize(d).unwrap_or_else(|_| d.to_path_buf())),
-            })
-        };
+        let checkpoint = Some(CheckpointTarget {
+            path: checkpoint_path(&opts.out_dir, &case.file.name),
+            case_toml: case.to_toml()?,
+            case_origin: case.origin.clone(),
+            // Absolute, so that a resume from another folder finds the case's data files.
+            case_dir: case.base_dir().map(|d| std::fs::canonicalize(d).unwrap_or_else(|_| d.to_path_buf())),
+        });
         Ok(Loop {
             particles_initial: built.simulation.particles().len(),
             writer,

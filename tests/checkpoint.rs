@@ -3,6 +3,9 @@
 //! checkpoint, and the finished file equals an uninterrupted run's bit for bit — every snapshot's
 //! positions, velocities and densities, every gauge sample, the step count — on the same threads.
 
+mod common;
+
+use common::{assert_same_run, fresh_dir, snapshots};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -18,12 +21,6 @@ fn args(out: &Path) -> Vec<String> {
     let c = case().display().to_string();
     let o = out.display().to_string();
     ["run", &c, "--dp", "0.0073", "--t-end", "0.5", "--threads", "2", "--out", &o].iter().map(|s| s.to_string()).collect()
-}
-
-fn fresh_dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
 }
 
 fn run_ok(args: &[String]) {
@@ -50,78 +47,6 @@ fn interrupted(name: &str, signal: libc::c_int) -> PathBuf {
     let status = child.wait().unwrap();
     assert!(!status.success(), "an interrupted run must not report success");
     dir
-}
-
-struct Snapshot {
-    time: f64,
-    position: Vec<f64>,
-    velocity: Vec<f32>,
-    density: Vec<f32>,
-    id: Vec<u32>,
-}
-
-fn snapshots(file: &hdf5::File) -> Vec<Snapshot> {
-    let g = file.group("snapshots").unwrap();
-    let mut names = g.member_names().unwrap();
-    names.sort();
-    names
-        .iter()
-        .map(|n| {
-            let s = g.group(n).unwrap();
-            Snapshot {
-                time: s.attr("time").unwrap().read_scalar().unwrap(),
-                position: s.dataset("position").unwrap().read_raw().unwrap(),
-                velocity: s.dataset("velocity").unwrap().read_raw().unwrap(),
-                density: s.dataset("density").unwrap().read_raw().unwrap(),
-                id: s.dataset("id").unwrap().read_raw().unwrap(),
-            }
-        })
-        .collect()
-}
-
-fn gauge_series(file: &hdf5::File) -> Vec<(String, Vec<f64>)> {
-    let mut out = vec![("time".to_string(), file.dataset("gauges/time").unwrap().read_raw().unwrap())];
-    for kind in ["depth", "point", "force"] {
-        let Ok(k) = file.group(&format!("gauges/{kind}")) else { continue };
-        for g in k.member_names().unwrap() {
-            for d in k.group(&g).unwrap().member_names().unwrap() {
-                let v: Vec<f64> = k.dataset(&format!("{g}/{d}")).unwrap().read_raw().unwrap();
-                out.push((format!("{kind}/{g}/{d}"), v));
-            }
-        }
-    }
-    out
-}
-
-fn bits<T: Copy + Into<f64>>(v: &[T]) -> Vec<u64> {
-    v.iter().map(|&x| x.into().to_bits()).collect()
-}
-
-/// The resumed file must equal the reference bit for bit.
-fn assert_same_run(resumed: &Path, reference: &Path) {
-    let a = hdf5::File::open(resumed).unwrap();
-    let b = hdf5::File::open(reference).unwrap();
-    let status: hdf5::types::VarLenUnicode = a.attr("status").unwrap().read_scalar().unwrap();
-    assert_eq!(status.as_str(), "finished");
-    let steps = |f: &hdf5::File| -> u64 { f.group("run").unwrap().attr("steps").unwrap().read_scalar().unwrap() };
-    assert_eq!(steps(&a), steps(&b), "step counts");
-    let (sa, sb) = (snapshots(&a), snapshots(&b));
-    assert_eq!(sa.len(), sb.len(), "snapshot counts");
-    assert!(sa.len() > 10);
-    for (x, y) in sa.iter().zip(&sb) {
-        assert_eq!(x.time.to_bits(), y.time.to_bits(), "snapshot times");
-        assert_eq!(x.id, y.id, "ids at t = {}", x.time);
-        assert!(bits(&x.position) == bits(&y.position), "positions differ at t = {}", x.time);
-        assert!(bits(&x.velocity) == bits(&y.velocity), "velocities differ at t = {}", x.time);
-        assert!(bits(&x.density) == bits(&y.density), "densities differ at t = {}", x.time);
-    }
-    let (ga, gb) = (gauge_series(&a), gauge_series(&b));
-    assert_eq!(ga.len(), gb.len());
-    assert!(ga[0].1.len() > 100, "gauge samples: {}", ga[0].1.len());
-    for ((na, va), (nb, vb)) in ga.iter().zip(&gb) {
-        assert_eq!(na, nb);
-        assert!(bits(va) == bits(vb), "gauge {na} differs");
-    }
 }
 
 #[test]

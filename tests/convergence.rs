@@ -127,6 +127,15 @@ fn the_front_against_martin_and_moyce_and_a_body_position_are_measures() {
     for r in &c.rows {
         assert!(r.peak > 0.41 && r.peak < 0.8, "the box is pushed downstream: {}", r.peak);
     }
+    // A spacing the case cannot be made at is a failed row that says why, and the study goes on.
+    let mut short = case.clone();
+    short.set_t_end(0.05, "test").unwrap();
+    let s = convergence(&short, &spec(&[0.02, 0.0125], Some("body:box:x"), &[]), &mut |_| Control::Continue).unwrap();
+    let why = s.rows[0].failure.as_deref().unwrap_or_default();
+    assert!(why.contains("cannot be built at this dp") && why.contains("fewer than 3 particles"), "{why}");
+    assert!(s.rows[0].particles == 0 && s.rows[0].error.is_nan());
+    assert!(s.rows[1].failure.is_none() && s.rows[1].particles > 0 && s.rows[1].peak > 0.39, "{:?}", s.rows[1]);
+    assert_eq!(s.quantity, "box centre x [m]");
     // The measure is the centre of mass the coupling records: the finest run's furthest x is
     // where a plain run of the same case leaves the box (it moves downstream only).
     let mut fine = case.clone();

@@ -70,6 +70,37 @@ impl BodySets {
         Ok(BodySets { sets })
     }
 
+    /// Open the body groups of a run file to continue it from a checkpoint whose records `sim`
+    /// holds: samples written after the checkpoint are dropped.
+    pub(super) fn reopen(file: &File, sim: &Simulation) -> hdf5::Result<BodySets> {
+        let Some(w) = world(sim) else { return Ok(BodySets { sets: Vec::new() }) };
+        let g = file.group("bodies")?;
+        let r = w.records();
+        let cut = |ds: &Dataset, n: usize, width: usize| if width == 1 { ds.resize(n) } else { ds.resize((n, width)) };
+        let mut sets = Vec::new();
+        for k in 0..r.body_count() {
+            let group = g.group(r.body_name(k))?;
+            let written = r.samples(k).len();
+            let mut columns = Vec::new();
+            for (name, width, _, _) in COLUMNS {
+                let ds = group.dataset(name)?;
+                cut(&ds, written, width)?;
+                columns.push(ds);
+            }
+            let cg = group.group("contact_force")?;
+            let mut contact = Vec::new();
+            for (o, info) in sim.objects().iter().enumerate() {
+                if info.kind.is_solid() && info.name != r.body_name(k) {
+                    let ds = cg.dataset(&info.name)?;
+                    cut(&ds, written, 3)?;
+                    contact.push((o, ds));
+                }
+            }
+            sets.push(BodySet { group, columns, contact, written });
+        }
+        Ok(BodySets { sets })
+    }
+
     /// Append the samples taken since the last flush and rewrite the peaks.
     pub(super) fn flush(&mut self, sim: &Simulation) -> hdf5::Result<()> {
         let Some(w) = world(sim) else { return Ok(()) };

@@ -1,6 +1,8 @@
 //! Checkpoints: `<out>/<case name>.checkpoint.h5`, the state a run needs to continue bit for bit
 //! (`debris-sph run --resume OUT`): the simulation's evolving state (`sph_core::SimState`: the
-//! particles in cell order, time, counters, removed particles, the Verlet state at n−1), the case
+//! particles in cell order, time, counters, removed particles, the Verlet state at n−1, every
+//! object's pose, and the floating bodies' dynamics: the rapier world with its contacts and the
+//! bodies' records, as CBOR bytes in `/bodies/state`), the case
 //! as run (every key, overrides applied) and where the run loop and its output file stood.
 //!
 //! Written at every output interval and when a run is interrupted (SIGINT, SIGTERM, a Python
@@ -14,11 +16,12 @@ use hdf5::{File, Group, H5Type};
 use ndarray::{ArrayView1, ArrayView2};
 use sph_core::soa::Soa3;
 use sph_core::watchdog::{RemovalReason, RemovedParticle};
+use sph_core::boundary::motion::Pose;
 use sph_core::{ParticleKind, Particles, SimState, Stats};
 use std::path::{Path, PathBuf};
 
 /// Version of the checkpoint layout (root attribute `format_version`).
-pub const CHECKPOINT_FORMAT_VERSION: u64 = 1;
+pub const CHECKPOINT_FORMAT_VERSION: u64 = 2;
 
 /// Where the run loop and its output file stood at the checkpoint.
 #[derive(Clone, Debug, PartialEq)]
@@ -108,6 +111,16 @@ impl Checkpoint {
         put(&g, "density", &p.rho)?;
         put3(&g, "verlet_velocity_m1", &s.verlet_vel_m1)?;
         put(&g, "verlet_density_m1", &s.verlet_rho_m1)?;
+
+        let o = f.create_group("objects")?;
+        let poses: Vec<f64> = s.poses.iter().flat_map(pose_row).collect();
+        let pd = o.new_dataset_builder().with_data(ArrayView2::from_shape((s.poses.len(), POSE_WIDTH), &poses).unwrap()).create("pose")?;
+        set_str(&pd, "columns", "rotation (row-major, 9), centre (3, m), offset (3, m), angular velocity (3, rad/s), angular acceleration (3, rad/s^2), velocity (3, m/s), acceleration (3, m/s^2)")?;
+        if !s.bodies.is_empty() {
+            let b = f.create_group("bodies")?;
+            let d = b.new_dataset_builder().with_data(ArrayView1::from(&s.bodies[..])).create("state")?;
+            set_str(&d, "encoding", "CBOR: the rapier world (serde) and the bodies' records")?;
+        }
 
         let rm = f.create_group("removed")?;
         let log = &s.removed_log;
@@ -201,6 +214,11 @@ impl Checkpoint {
             verlet_vel_m1: get3(&g, "verlet_velocity_m1")?,
             verlet_rho_m1: get(&g, "verlet_density_m1")?,
             verlet_since_euler: u64a(&st, "verlet_since_euler")? as u32,
+            poses: get::<f64>(&f.group("objects")?, "pose")?.chunks_exact(POSE_WIDTH).map(pose_from_row).collect(),
+            bodies: match f.group("bodies") {
+                Ok(b) => get::<u8>(&b, "state")?,
+                Err(_) => Vec::new(),
+            },
         };
         let dir = get_str(f, "case_dir")?;
         Ok(Checkpoint {
@@ -210,6 +228,30 @@ impl Checkpoint {
             case_dir: (!dir.is_empty()).then(|| PathBuf::from(dir)),
             run,
         })
+    }
+}
+
+/// Values per pose in `/objects/pose`.
+const POSE_WIDTH: usize = 27;
+
+fn pose_row(p: &Pose) -> Vec<f64> {
+    let mut r: Vec<f64> = p.rotation.iter().flatten().copied().collect();
+    for v in [p.centre, p.offset, p.omega, p.alpha, p.velocity, p.acceleration] {
+        r.extend_from_slice(&v);
+    }
+    r
+}
+
+fn pose_from_row(r: &[f64]) -> Pose {
+    let v = |k: usize| [r[9 + 3 * k], r[10 + 3 * k], r[11 + 3 * k]];
+    Pose {
+        rotation: [[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]],
+        centre: v(0),
+        offset: v(1),
+        omega: v(2),
+        alpha: v(3),
+        velocity: v(4),
+        acceleration: v(5),
     }
 }
 

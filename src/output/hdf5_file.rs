@@ -120,7 +120,7 @@ impl RunWriter {
         let e = |source| OutputError::Hdf5 { path: path.clone(), source };
         let file = File::open_rw(&path).map_err(e)?;
         let (gauge_time, series, removed_sets, entries) = Self::truncate(&file, built, gauge_rows, snapshots, removed).map_err(e)?;
-        let bodies = BodySets::create(&file, &built.simulation).map_err(e)?;
+        let bodies = BodySets::reopen(&file, &built.simulation).map_err(e)?;
         let h5_name = path.file_name().unwrap().to_string_lossy().to_string();
         xdmf::write(&xdmf_path, &h5_name, &entries).map_err(|source| OutputError::Io { path: xdmf_path.clone(), source })?;
         Ok(RunWriter {

@@ -3,8 +3,10 @@
 //! over every substep: the extreme accelerations (the study's impact force is m·max a_x) and
 //! the largest contact force from each partner.
 
+use serde::{Deserialize, Serialize};
+
 /// One sample of one body (SI, world frame).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BodySample {
     /// s.
     pub time: f64,
@@ -26,7 +28,7 @@ pub struct BodySample {
 }
 
 /// An extreme value and when it happened.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Peak {
     pub value: f64,
     /// s.
@@ -44,7 +46,7 @@ impl Peak {
 }
 
 /// Extremes over every substep of the run.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BodyPeaks {
     /// Largest and smallest a_x, m/s².
     pub ax_max: Peak,
@@ -63,7 +65,7 @@ impl BodyPeaks {
 }
 
 /// All bodies' records.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Records {
     names: Vec<String>,
     objects: Vec<String>,

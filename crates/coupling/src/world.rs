@@ -24,6 +24,33 @@ type V = rapier3d_f64::math::Vector;
 type Q = rapier3d_f64::math::Rotation;
 type RPose = rapier3d_f64::math::Pose;
 
+/// Version of the bytes of [`BodyDynamics::save_state`].
+const STATE_FORMAT: u32 = 1;
+
+/// What a checkpoint keeps of the bodies (CBOR): the whole rapier world — poses, velocities,
+/// the broad phase and the narrow phase's contact manifolds, which the next substep's Hertz
+/// forces are computed from — and the records. Rebuilding the world from the poses alone
+/// would start without manifolds and visit the contact pairs in another order: not the same bits.
+#[derive(serde::Serialize)]
+struct SavedRef<'a> {
+    format: u32,
+    bodies: usize,
+    world: &'a PhysicsWorld,
+    records: &'a Records,
+    time_spent: f64,
+    substeps: u64,
+}
+
+#[derive(serde::Deserialize)]
+struct Saved {
+    format: u32,
+    bodies: usize,
+    world: PhysicsWorld,
+    records: Records,
+    time_spent: f64,
+    substeps: u64,
+}
+
 /// A floating body as the case states it.
 #[derive(Clone, Debug)]
 pub struct BodySpec {
@@ -477,6 +504,36 @@ impl BodyDynamics for RigidBodies {
             poses[b.object as usize] = pose;
         }
         self.time_spent += start.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    fn save_state(&self) -> Result<Vec<u8>, String> {
+        let saved = SavedRef { format: STATE_FORMAT, bodies: self.bodies.len(), world: &self.world, records: &self.records, time_spent: self.time_spent, substeps: self.substeps };
+        let mut out = Vec::new();
+        ciborium::into_writer(&saved, &mut out).map_err(|e| e.to_string())?;
+        Ok(out)
+    }
+
+    fn load_state(&mut self, state: &[u8]) -> Result<(), String> {
+        let saved: Saved = ciborium::from_reader(state).map_err(|e| format!("its body state does not decode: {e}"))?;
+        if saved.format != STATE_FORMAT {
+            return Err(format!("its body state is of format {}, this build reads {STATE_FORMAT}", saved.format));
+        }
+        if saved.bodies != self.bodies.len() || saved.records.body_count() != self.bodies.len() {
+            return Err(format!("its body state has {} bodies, the case {}", saved.bodies, self.bodies.len()));
+        }
+        let missing = self.bodies.iter().map(|b| b.handle).chain(self.moving.iter().map(|m| m.handle)).find(|&h| saved.world.bodies.get(h).is_none());
+        if let Some(h) = missing {
+            return Err(format!("its rapier world lacks the rigid body {h:?} of this case"));
+        }
+        // What serde skips (pipeline and CCD workspaces) is rebuilt empty, as after `new`.
+        let mut world = saved.world;
+        world.physics_pipeline = PhysicsPipeline::new();
+        world.ccd_solver = CCDSolver::new();
+        self.world = world;
+        self.records = saved.records;
+        self.time_spent = saved.time_spent;
+        self.substeps = saved.substeps;
         Ok(())
     }
 

@@ -44,6 +44,16 @@ pub trait BodyDynamics: Send {
     /// and write each body's new pose into `poses[object]`. An error names what went wrong.
     fn advance(&mut self, stage: Stage, t: f64, dt: f64, loads: &[BodyLoad], poses: &mut [Pose]) -> Result<(), String>;
 
+    /// Everything the dynamics needs to continue exactly where it stands (between steps), as
+    /// bytes for a checkpoint: for rapier, the whole world with its contact manifolds, and the
+    /// bodies' records.
+    fn save_state(&self) -> Result<Vec<u8>, String>;
+
+    /// Take back a state from [`BodyDynamics::save_state`] of dynamics built from the same case:
+    /// the next steps are then those the saved dynamics would have taken. An error says why the
+    /// bytes do not fit.
+    fn load_state(&mut self, state: &[u8]) -> Result<(), String>;
+
     /// For the owner to reach its concrete type (records, statistics).
     fn as_any(&self) -> &dyn std::any::Any;
     fn as_any_mut(&mut self) -> &mut dyn std::any::Any;

@@ -60,6 +60,10 @@ pub struct SimState {
     pub verlet_vel_m1: crate::soa::Soa3<f32>,
     pub verlet_rho_m1: Vec<f32>,
     pub verlet_since_euler: u32,
+    /// The pose of every object (identity for those that do not move).
+    pub poses: Vec<Pose>,
+    /// The body dynamics' own state ([`BodyDynamics::save_state`]); empty without bodies.
+    pub bodies: Vec<u8>,
 }
 
 /// An object (fluid block, wall, obstacle) that `Particles::object` indexes.
@@ -309,12 +313,13 @@ impl Simulation {
     }
 
     /// The evolving state, for a checkpoint: everything a later step depends on that the case
-    /// does not give (refreshes the grid first, so the particles are in cell order). Fails with
-    /// floating bodies, whose body-dynamics state (rapier's contacts) is not captured.
+    /// does not give (refreshes the grid first, so the particles are in cell order), the
+    /// floating bodies' dynamics included.
     pub fn state(&mut self) -> Result<SimState, SimError> {
-        if self.bodies.is_some() {
-            return Err(SimError::Setup("checkpoints do not cover floating bodies yet (the rapier world's contact state is not saved)".into()));
-        }
+        let bodies = match &self.bodies {
+            Some(d) => d.save_state().map_err(|e| SimError::Bodies(format!("the body state cannot be saved: {e}")))?,
+            None => Vec::new(),
+        };
         self.refresh()?;
         let verlet = matches!(self.params.settings.integrator, Integrator::Verlet { .. });
         Ok(SimState {
@@ -325,6 +330,8 @@ impl Simulation {
             verlet_vel_m1: if verlet { self.verlet.vel_m1.clone() } else { Default::default() },
             verlet_rho_m1: if verlet { self.verlet.rho_m1.clone() } else { Vec::new() },
             verlet_since_euler: self.verlet.since_euler,
+            poses: self.poses.clone(),
+            bodies,
         })
     }
 
@@ -332,9 +339,6 @@ impl Simulation {
     /// case): the following steps are then bit for bit those the original would have taken, on
     /// the same thread count and instruction level.
     pub fn restore(&mut self, state: SimState) -> Result<(), SimError> {
-        if self.bodies.is_some() {
-            return Err(SimError::Setup("checkpoints do not cover floating bodies yet".into()));
-        }
         let p = &state.particles;
         let n = p.len();
         let bad = |what: &str| Err(SimError::Setup(format!("the checkpoint does not fit this case: {what}")));
@@ -355,6 +359,15 @@ impl Simulation {
         if verlet && (state.verlet_vel_m1.len() != n || state.verlet_rho_m1.len() != n) {
             return bad("it lacks the Verlet state at n−1");
         }
+        if state.poses.len() != self.objects.len() {
+            return bad(&format!("it has the poses of {} objects, the case {}", state.poses.len(), self.objects.len()));
+        }
+        match (&mut self.bodies, state.bodies.is_empty()) {
+            (Some(d), false) => d.load_state(&state.bodies).map_err(|e| SimError::Setup(format!("the checkpoint does not fit this case: {e}")))?,
+            (None, true) => {}
+            (Some(_), true) => return bad("it has no body state and the case has floating bodies"),
+            (None, false) => return bad("it has a body state and the case has no floating bodies"),
+        }
         self.particles = state.particles;
         self.time = state.time;
         self.stats = state.stats;
@@ -364,6 +377,7 @@ impl Simulation {
             self.verlet.rho_m1 = state.verlet_rho_m1;
         }
         self.verlet.since_euler = state.verlet_since_euler;
+        self.poses = state.poses;
         self.flags.clear();
         self.flags.resize(n, 0);
         self.stale = true;

@@ -80,8 +80,8 @@ def resume(
     :class:`Result`.
 
     Every run writes ``<out>/<name>.checkpoint.h5`` at each output interval and when it is
-    interrupted (Ctrl-C, SIGTERM, an exception from the progress callback); runs with floating
-    bodies write none yet. The run continues in the same file; on the same thread count its
+    interrupted (Ctrl-C, SIGTERM, an exception from the progress callback), floating bodies'
+    rapier state included; GPU runs write none yet. The run continues in the same file; on the same thread count its
     results equal an uninterrupted run's bit for bit. `threads`, `progress`, `every` as in
     :func:`run`.
     """
