@@ -7,13 +7,14 @@
 //! memory on the host, not on the GPU.
 //!
 //! Cases with floating bodies, moving mDBC walls or the Verlet integrator are refused with the
-//! backend's error (DBC and mDBC walls run, DBC walls also with a prescribed motion). GPU runs
-//! write no checkpoints yet.
+//! backend's error (DBC and mDBC walls run, DBC walls also with a prescribed motion).
+//! Checkpoints of a GPU run hold the mirror's state and the GPU's particle set as it lies in
+//! memory (`GpuSimulation::state`), so that a resumed run takes the same steps bit for bit.
 
 use crate::run::RunError;
 use sph_core::watchdog::{Limits, RemovalReason, RemovedParticle};
 use sph_core::{SimState, Simulation, Stats};
-use sph_gpu::{GpuError, GpuSimulation};
+use sph_gpu::{GpuError, GpuSimulation, GpuState};
 use std::collections::HashSet;
 
 /// The GPU side of a run and what it has told the mirror so far.
@@ -30,6 +31,26 @@ pub struct GpuStepper {
 impl GpuStepper {
     pub fn new(sim: GpuSimulation) -> Self {
         GpuStepper { sim, logged: HashSet::new(), removed_log: Vec::new(), removed_by: [0; 3], dt_smallest: f64::INFINITY, dt_largest: 0.0 }
+    }
+
+    /// The stepper of a run resumed from a checkpoint: `sim` given its saved state back, and
+    /// what the mirror (restored from the same checkpoint) was already told.
+    pub fn resumed(sim: GpuSimulation, mirror: &Simulation) -> Self {
+        let st = mirror.stats();
+        let removed_log = mirror.removed_log().to_vec();
+        GpuStepper {
+            sim,
+            logged: removed_log.iter().map(|r| r.id).collect(),
+            removed_log,
+            removed_by: st.removed,
+            dt_smallest: if st.steps > 0 { st.dt_smallest } else { f64::INFINITY },
+            dt_largest: if st.steps > 0 { st.dt_largest } else { 0.0 },
+        }
+    }
+
+    /// The GPU's state, for a checkpoint.
+    pub fn state(&self) -> Result<GpuState, RunError> {
+        self.sim.state().map_err(|e| gpu_error(e, self.sim.time(), self.sim.stats().steps))
     }
 
     /// One step; its dt, s.

@@ -33,13 +33,13 @@ enum Command {
         #[arg(long)]
         no_snapshots: bool,
         /// Continue the interrupted run in this output folder from its checkpoint (same case,
-        /// same output file; on the same thread count the results equal an uninterrupted run's bit
-        /// for bit). CPU backend only.
+        /// same output file, same backend; on the same thread count the results equal an
+        /// uninterrupted run's bit for bit).
         #[arg(long, value_name = "RUN_DIR", conflicts_with_all = ["case", "dp", "t_end", "out", "no_snapshots", "backend"])]
         resume: Option<PathBuf>,
         /// Where the steps run: `cpu` (sph-core), or `gpu` (sph-gpu through Vulkan: symplectic,
-        /// DBC and mDBC walls, moving DBC walls, no floating bodies yet, no checkpoints; the same
-        /// HDF5 file as a CPU run).
+        /// DBC and mDBC walls, moving DBC walls, no floating bodies yet; the same HDF5 file and
+        /// checkpoints as a CPU run).
         #[arg(long, value_enum, default_value_t = Backend::Cpu)]
         backend: Backend,
     },
@@ -274,10 +274,8 @@ fn report_result(result: std::result::Result<RunSummary, run::RunFailure>, what:
                 print_summary(s);
             }
             if let (run::RunError::Interrupted { .. }, Some(s)) = (&failure.error, &failure.summary) {
-                if s.backend == "cpu" {
-                    let dir = s.output.parent().map_or_else(|| ".".into(), |d| d.display().to_string());
-                    eprintln!("debris-sph: checkpoint written; continue with: debris-sph run --resume {dir}");
-                }
+                let dir = s.output.parent().map_or_else(|| ".".into(), |d| d.display().to_string());
+                eprintln!("debris-sph: checkpoint written; continue with: debris-sph run --resume {dir}");
             }
             Err(anyhow::Error::new(failure).context(format!("the run of {what} stopped")))
         }

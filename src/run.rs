@@ -186,8 +186,8 @@ pub fn run(case: &Case, opts: &RunOptions, progress: &mut dyn FnMut(&Progress) -
     run_built(case, built, opts, progress)
 }
 
-/// Run `case` on the GPU backend (`crate::gpu_run`): the same loop, gauges and output file as
-/// [`run`]; no checkpoints yet.
+/// Run `case` on the GPU backend (`crate::gpu_run`): the same loop, gauges, output file and
+/// checkpoints as [`run`].
 pub fn run_gpu(case: &Case, opts: &RunOptions, progress: &mut dyn FnMut(&Progress) -> Control) -> Result<RunSummary, RunFailure> {
     let fail = |error: RunError| RunFailure { error, summary: None };
     let inputs = case.build_inputs().map_err(|e| fail(e.into()))?;
@@ -199,7 +199,6 @@ pub fn run_gpu(case: &Case, opts: &RunOptions, progress: &mut dyn FnMut(&Progres
     writer.set_backend(&stepper.describe()).map_err(|e| fail(e.into()))?;
     let cursor = Cursor { next_gauge: built.gauge_interval, next_out: built.output_interval, last_out: 0.0 };
     let mut state = Loop::new(case, built, writer, opts, cursor, (0.0, 0.0)).map_err(fail)?;
-    state.checkpoint = None;
     state.gpu = Some(stepper);
     state.finish(opts, progress, true)
 }
@@ -232,7 +231,7 @@ pub fn resume(dir: &Path, progress: &mut dyn FnMut(&Progress) -> Control) -> Res
     found.sort();
     let path = match found.as_slice() {
         [one] => one.clone(),
-        [] => return Err(no("it holds no checkpoint (*.checkpoint.h5): runs on the CPU write one at every output interval and when interrupted; GPU runs write none".into())),
+        [] => return Err(no("it holds no checkpoint (*.checkpoint.h5): runs write one at every output interval and when interrupted".into())),
         many => return Err(no(format!("it holds several checkpoints: {many:?}"))),
     };
     let ck = Checkpoint::read(&path).map_err(|e| fail(e.into()))?;
@@ -241,12 +240,28 @@ pub fn resume(dir: &Path, progress: &mut dyn FnMut(&Progress) -> Control) -> Res
     let initial = built.simulation.particles().len();
     let removed = ck.sim.removed_log.len();
     built.simulation.restore(ck.sim).map_err(|e| fail(e.into()))?;
+    // A GPU run continues on the GPU, from the particle set as it lay there.
+    let stepper = match ck.gpu {
+        None => None,
+        Some(g) => {
+            let inputs = case.build_inputs().map_err(|e| fail(e.into()))?;
+            let gpu_fail = |error, time| fail(RunError::Gpu { error, time, steps: 0 });
+            let mut gpu = sph_gpu::GpuSimulation::new(inputs.params, inputs.particles, inputs.objects, inputs.rest).map_err(|e| gpu_fail(e, 0.0))?;
+            let time = g.time;
+            gpu.restore(g).map_err(|e| gpu_fail(e, time))?;
+            Some(GpuStepper::resumed(gpu, &built.simulation))
+        }
+    };
     let r = &ck.run;
     let writer = RunWriter::reopen(dir, &case, &built, r.gauge_rows as usize, r.snapshots as usize, removed).map_err(|e| fail(e.into()))?;
+    if let Some(g) = &stepper {
+        writer.set_backend(&g.describe()).map_err(|e| fail(e.into()))?;
+    }
     let opts = RunOptions { out_dir: dir.to_path_buf(), snapshots: r.snapshots_on };
     let cursor = Cursor { next_gauge: r.next_gauge, next_out: r.next_out, last_out: r.last_out };
     let mut state = Loop::new(&case, built, writer, &opts, cursor, (r.wall_s, r.cpu_s)).map_err(fail)?;
     state.particles_initial = initial;
+    state.gpu = stepper;
     state.finish(&opts, progress, false)
 }
 
@@ -277,21 +292,20 @@ struct Loop {
     particles_initial: usize,
     cursor: Cursor,
     snapshots_on: bool,
-    /// None for GPU runs (not covered by checkpoints).
-    checkpoint: Option<CheckpointTarget>,
+    checkpoint: CheckpointTarget,
     /// The GPU backend, when the steps run there; `built.simulation` is then its mirror.
     gpu: Option<GpuStepper>,
 }
 
 impl Loop {
     fn new(case: &Case, built: BuiltCase, writer: RunWriter, opts: &RunOptions, cursor: Cursor, before: (f64, f64)) -> Result<Loop, RunError> {
-        let checkpoint = Some(CheckpointTarget {
+        let checkpoint = CheckpointTarget {
             path: checkpoint_path(&opts.out_dir, &case.file.name),
             case_toml: case.to_toml()?,
             case_origin: case.origin.clone(),
             // Absolute, so that a resume from another folder finds the case's data files.
             case_dir: case.base_dir().map(|d| std::fs::canonicalize(d).unwrap_or_else(|_| d.to_path_buf())),
-        });
+        };
         Ok(Loop {
             particles_initial: built.simulation.particles().len(),
             writer,
@@ -337,10 +351,8 @@ impl Loop {
             Ok(()) => {
                 let timing = self.timing();
                 self.writer.flush(&self.built.simulation, &timing, "finished").map_err(|e| self.fail(e.into()))?;
-                if let Some(c) = &self.checkpoint {
-                    // A finished run has nothing to resume.
-                    let _ = std::fs::remove_file(&c.path);
-                }
+                // A finished run has nothing to resume.
+                let _ = std::fs::remove_file(&self.checkpoint.path);
                 Ok(self.summary())
             }
             Err(error) => {
@@ -415,9 +427,9 @@ impl Loop {
         Ok(())
     }
 
-    /// Write the checkpoint of the current (flushed) state, if this run has checkpoints.
+    /// Write the checkpoint of the current (flushed) state.
     fn save_checkpoint(&mut self) -> Result<(), RunError> {
-        let Some(target) = &self.checkpoint else { return Ok(()) };
+        let target = &self.checkpoint;
         let timing = self.timing();
         let (gauge_rows, snapshots) = self.writer.written();
         let ck = Checkpoint {
@@ -425,6 +437,7 @@ impl Loop {
             case_toml: target.case_toml.clone(),
             case_origin: target.case_origin.clone(),
             case_dir: target.case_dir.clone(),
+            gpu: self.gpu.as_ref().map(GpuStepper::state).transpose()?,
             run: LoopState {
                 next_gauge: self.cursor.next_gauge,
                 next_out: self.cursor.next_out,

@@ -2,7 +2,8 @@
 //! (`debris-sph run --resume OUT`): the simulation's evolving state (`sph_core::SimState`: the
 //! particles in cell order, time, counters, removed particles, the Verlet state at n−1, every
 //! object's pose, and the floating bodies' dynamics: the rapier world with its contacts and the
-//! bodies' records, as CBOR bytes in `/bodies/state`), the case
+//! bodies' records, as CBOR bytes in `/bodies/state`; for a GPU run, the GPU's particle set as
+//! it lies in memory in `/gpu`), the case
 //! as run (every key, overrides applied) and where the run loop and its output file stood.
 //!
 //! Written at every output interval and when a run is interrupted (SIGINT, SIGTERM, a Python
@@ -17,6 +18,7 @@ use ndarray::{ArrayView1, ArrayView2};
 use sph_core::soa::Soa3;
 use sph_core::watchdog::{RemovalReason, RemovedParticle};
 use sph_core::boundary::motion::Pose;
+use sph_gpu::{GpuState, GpuStats};
 use sph_core::{ParticleKind, Particles, SimState, Stats};
 use std::path::{Path, PathBuf};
 
@@ -50,6 +52,9 @@ pub struct Checkpoint {
     pub case_origin: String,
     pub case_dir: Option<PathBuf>,
     pub run: LoopState,
+    /// For a GPU run: the GPU's own state (`sim` is then its CPU mirror's, which the output
+    /// file is written from).
+    pub gpu: Option<GpuState>,
 }
 
 /// The checkpoint of the run of case `name` in `dir`.
@@ -120,6 +125,22 @@ impl Checkpoint {
             let b = f.create_group("bodies")?;
             let d = b.new_dataset_builder().with_data(ArrayView1::from(&s.bodies[..])).create("state")?;
             set_str(&d, "encoding", "CBOR: the rapier world (serde) and the bodies' records")?;
+        }
+
+        set_str(f, "backend", if self.gpu.is_some() { "gpu" } else { "cpu" })?;
+        if let Some(g) = &self.gpu {
+            let grp = f.create_group("gpu")?;
+            let n = g.id.len();
+            grp.new_dataset_builder().with_data(ArrayView2::from_shape((n, 4), &g.pos).unwrap()).create("pos")?;
+            grp.new_dataset_builder().with_data(ArrayView2::from_shape((n, 4), &g.vel).unwrap()).create("vel")?;
+            put(&grp, "cell", &g.cell)?;
+            put(&grp, "id", &g.id)?;
+            set_str(&grp, "description", "set B of the GPU in slot order: pos = position relative to the cell corner (m) and density, vel = velocity and P/rho, cell, id word (id, code, removed bit)")?;
+            set_f64(&grp, "time", g.time)?;
+            let t = &g.stats;
+            for (k, v) in [("steps", t.steps), ("particle_steps", t.particle_steps), ("dt_clamped", t.dt_clamped), ("removed", t.removed), ("initial_fluid", t.initial_fluid)] {
+                set_u64(&grp, k, v)?;
+            }
         }
 
         let rm = f.create_group("removed")?;
@@ -220,8 +241,26 @@ impl Checkpoint {
                 Err(_) => Vec::new(),
             },
         };
+        let gpu = match f.group("gpu") {
+            Err(_) => None,
+            Ok(g) => Some(GpuState {
+                pos: get(&g, "pos")?,
+                vel: get(&g, "vel")?,
+                cell: get(&g, "cell")?,
+                id: get(&g, "id")?,
+                time: f64a(&g, "time")?,
+                stats: GpuStats {
+                    steps: u64a(&g, "steps")?,
+                    particle_steps: u64a(&g, "particle_steps")?,
+                    dt_clamped: u64a(&g, "dt_clamped")?,
+                    removed: u64a(&g, "removed")?,
+                    initial_fluid: u64a(&g, "initial_fluid")?,
+                },
+            }),
+        };
         let dir = get_str(f, "case_dir")?;
         Ok(Checkpoint {
+            gpu,
             sim,
             case_toml: get_str(f, "case_toml")?,
             case_origin: get_str(f, "case_origin")?,

@@ -22,4 +22,4 @@ pub use context::GpuContext;
 pub use error::{GpuError, NO_MOVING};
 #[cfg(feature = "broken-terms")]
 pub use simulation::BrokenTerms;
-pub use simulation::{GpuSimulation, GpuStats, GpuStep, RemovedOnGpu};
+pub use simulation::{GpuSimulation, GpuState, GpuStats, GpuStep, RemovedOnGpu};

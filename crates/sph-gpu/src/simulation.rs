@@ -66,6 +66,24 @@ pub struct RemovedOnGpu {
     pub rho: f32,
 }
 
+/// The GPU's evolving state between two steps, exactly as it lies in memory: set B in slot
+/// order (cell-relative positions and densities, velocities and P/ρ, cells, id words with the
+/// code and removed bits — removed particles stay in their slots), the time and the counters.
+/// Set A, the sort and the rates are rebuilt from it by the next step, so a simulation given
+/// this state back takes the same steps bit for bit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GpuState {
+    /// 4 per slot: position relative to the cell corner (m), density (kg/m³).
+    pub pos: Vec<f32>,
+    /// 4 per slot: velocity (m/s), P/ρ (m²/s²).
+    pub vel: Vec<f32>,
+    pub cell: Vec<u32>,
+    pub id: Vec<u32>,
+    /// s.
+    pub time: f64,
+    pub stats: GpuStats,
+}
+
 /// What one step computed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GpuStep {
@@ -514,6 +532,48 @@ impl GpuSimulation {
         pass.set_pipeline(&self.pipes.interaction);
         pass.set_bind_group(0, &self.bg_inter[set], &[]);
         pass.dispatch_workgroups(groups(self.n), 1, 1);
+    }
+
+    /// The state to continue from later ([`GpuSimulation::restore`]), for a checkpoint.
+    pub fn state(&self) -> Result<GpuState, GpuError> {
+        let raw = self.read_set_b()?;
+        Ok(GpuState { pos: raw.pos, vel: raw.vel, cell: raw.cell, id: raw.id, time: self.time, stats: self.stats.clone() })
+    }
+
+    /// Continue from `state` (taken by [`GpuSimulation::state`] of a simulation built from the
+    /// same case): checked against this one's particles — every id once, with its kind's code,
+    /// every cell in the grid — before it is uploaded.
+    pub fn restore(&mut self, state: GpuState) -> Result<(), GpuError> {
+        let n = self.n as usize;
+        let bad = |what: String| Err(SimError::Setup(format!("the checkpoint does not fit this case on the gpu: {what}")).into());
+        if state.pos.len() != 4 * n || state.vel.len() != 4 * n || state.cell.len() != n || state.id.len() != n {
+            return bad(format!("its set holds {} slots, the case {n} particles", state.id.len()));
+        }
+        let cells = self.shape.cell_count() as u32;
+        let mut seen = vec![false; n];
+        for j in 0..n {
+            let id = (state.id[j] & MAX_ID) as usize;
+            if id >= n || std::mem::replace(&mut seen[id], true) {
+                return bad(format!("slot {j} holds particle id {id} twice or out of range"));
+            }
+            let object = self.objects[self.object_by_id[id] as usize].boundary;
+            if (state.id[j] >> 28) & 0x7 != code_of(self.kind_by_id[id], object) {
+                return bad(format!("particle {id} has another kind"));
+            }
+            if state.id[j] & REMOVED == 0 && state.cell[j] >= cells {
+                return bad(format!("particle {id} is in cell {}, the grid has {cells}", state.cell[j]));
+            }
+        }
+        let b = &self.buf.b;
+        let q = &self.ctx.queue;
+        q.write_buffer(&b.pos, 0, bytemuck::cast_slice(&state.pos));
+        q.write_buffer(&b.vel, 0, bytemuck::cast_slice(&state.vel));
+        q.write_buffer(&b.cell, 0, bytemuck::cast_slice(&state.cell));
+        q.write_buffer(&b.id, 0, bytemuck::cast_slice(&state.id));
+        q.submit([]);
+        self.time = state.time;
+        self.stats = state.stats;
+        Ok(())
     }
 
     /// Read set B (the state after the last step), slots in order.

@@ -39,7 +39,7 @@ def run(
 
     case: a :class:`Case` or the path of a case file.
     backend: ``"cpu"``, or ``"gpu"`` (sph-gpu through Vulkan: DBC and mDBC walls, moving DBC
-        walls, no floating bodies yet, no checkpoints; the same output file).
+        walls, no floating bodies yet; the same output file and checkpoints).
     threads: worker threads (default: all cores).
     out: output folder (default ``out/<case name>``).
     progress: ``True`` for a tqdm bar when tqdm is installed, ``False`` for none, or a callable
@@ -81,7 +81,7 @@ def resume(
 
     Every run writes ``<out>/<name>.checkpoint.h5`` at each output interval and when it is
     interrupted (Ctrl-C, SIGTERM, an exception from the progress callback), floating bodies'
-    rapier state included; GPU runs write none yet. The run continues in the same file; on the same thread count its
+    rapier state included; a GPU run continues on the GPU. The run continues in the same file; on the same thread count its
     results equal an uninterrupted run's bit for bit. `threads`, `progress`, `every` as in
     :func:`run`.
     """
