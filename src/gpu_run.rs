@@ -6,14 +6,17 @@
 //! exactly as for a CPU run: one HDF5 layout, one gauge code. The mirror doubles the particle
 //! memory on the host, not on the GPU.
 //!
-//! Cases with floating bodies, moving mDBC walls or the Verlet integrator are refused with the
-//! backend's error (DBC and mDBC walls run, DBC walls also with a prescribed motion).
+//! Floating bodies (DBC) run with the mirror's body dynamics: the GPU sums each body's fluid
+//! load per stage, the mirror's rapier world advances the bodies — and keeps their records, which
+//! the output file is written from — and the poses go back to the GPU. Cases with floating mDBC
+//! bodies, moving mDBC walls or the Verlet integrator are refused with the backend's error.
 //! Checkpoints of a GPU run hold the mirror's state and the GPU's particle set as it lies in
 //! memory (`GpuSimulation::state`), so that a resumed run takes the same steps bit for bit.
 
 use crate::run::RunError;
+use sph_core::bodies::BodyDynamics;
 use sph_core::watchdog::{Limits, RemovalReason, RemovedParticle};
-use sph_core::{SimState, Simulation, Stats};
+use sph_core::{ParticleKind, SimState, Simulation, Stats};
 use sph_gpu::{GpuError, GpuSimulation, GpuState};
 use std::collections::HashSet;
 
@@ -29,23 +32,31 @@ pub struct GpuStepper {
 }
 
 impl GpuStepper {
-    pub fn new(sim: GpuSimulation) -> Self {
-        GpuStepper { sim, logged: HashSet::new(), removed_log: Vec::new(), removed_by: [0; 3], dt_smallest: f64::INFINITY, dt_largest: 0.0 }
+    /// The stepper of `sim`, whose floating bodies (if any) `mirror`'s body dynamics advance.
+    pub fn new(mut sim: GpuSimulation, mirror: &Simulation) -> Result<Self, RunError> {
+        if let Some(d) = mirror.body_dynamics() {
+            sim.attach_bodies(d).map_err(|e| gpu_error(e, 0.0, 0))?;
+        }
+        Ok(GpuStepper { sim, logged: HashSet::new(), removed_log: Vec::new(), removed_by: [0; 3], dt_smallest: f64::INFINITY, dt_largest: 0.0 })
     }
 
     /// The stepper of a run resumed from a checkpoint: `sim` given its saved state back, and
     /// what the mirror (restored from the same checkpoint) was already told.
-    pub fn resumed(sim: GpuSimulation, mirror: &Simulation) -> Self {
+    pub fn resumed(mut sim: GpuSimulation, mirror: &Simulation) -> Result<Self, RunError> {
+        if let Some(d) = mirror.body_dynamics() {
+            sim.attach_bodies(d).map_err(|e| gpu_error(e, 0.0, 0))?;
+            sim.set_floating_poses(mirror.poses()).map_err(|e| gpu_error(e, 0.0, 0))?;
+        }
         let st = mirror.stats();
         let removed_log = mirror.removed_log().to_vec();
-        GpuStepper {
+        Ok(GpuStepper {
             sim,
             logged: removed_log.iter().map(|r| r.id).collect(),
             removed_log,
             removed_by: st.removed,
             dt_smallest: if st.steps > 0 { st.dt_smallest } else { f64::INFINITY },
             dt_largest: if st.steps > 0 { st.dt_largest } else { 0.0 },
-        }
+        })
     }
 
     /// The GPU's state, for a checkpoint.
@@ -53,9 +64,10 @@ impl GpuStepper {
         self.sim.state().map_err(|e| gpu_error(e, self.sim.time(), self.sim.stats().steps))
     }
 
-    /// One step; its dt, s.
-    pub fn step(&mut self) -> Result<f64, RunError> {
-        let dt = self.sim.step().map_err(|e| gpu_error(e, self.sim.time(), self.sim.stats().steps))?;
+    /// One step (the floating bodies by `mirror`'s body dynamics); its dt, s.
+    pub fn step(&mut self, mirror: &mut Simulation) -> Result<f64, RunError> {
+        let dynamics = mirror.body_dynamics_mut().map(|d| d as &mut dyn BodyDynamics);
+        let dt = self.sim.step_with(dynamics).map_err(|e| gpu_error(e, self.sim.time(), self.sim.stats().steps))?.dt;
         self.dt_smallest = self.dt_smallest.min(dt);
         self.dt_largest = self.dt_largest.max(dt);
         Ok(dt)
@@ -114,9 +126,10 @@ impl GpuStepper {
             verlet_vel_m1: Default::default(),
             verlet_rho_m1: Vec::new(),
             verlet_since_euler: 0,
-            // Prescribed motions are evaluated anew at `time` by the restore.
-            poses: mirror.poses().to_vec(),
-            bodies: Vec::new(),
+            // Prescribed motions are evaluated anew at `time` by the restore; the floating
+            // bodies' poses are the GPU's (the body dynamics, the mirror's own, stay as they are).
+            poses: mirror.poses().iter().zip(self.sim.floating_poses()).zip(mirror.objects()).map(|((&p, &f), o)| if o.kind == ParticleKind::Floating { f } else { p }).collect(),
+            bodies: None,
         };
         mirror.restore(state)?;
         Ok(())

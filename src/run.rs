@@ -195,7 +195,7 @@ pub fn run_gpu(case: &Case, opts: &RunOptions, progress: &mut dyn FnMut(&Progres
     let built = case.build().map_err(|e| fail(e.into()))?;
     let writer = RunWriter::create(&opts.out_dir, case, &built).map_err(|e| fail(e.into()))?;
     let _ = std::fs::remove_file(checkpoint_path(&opts.out_dir, &case.file.name));
-    let stepper = GpuStepper::new(gpu);
+    let stepper = GpuStepper::new(gpu, &built.simulation).map_err(fail)?;
     writer.set_backend(&stepper.describe()).map_err(|e| fail(e.into()))?;
     let cursor = Cursor { next_gauge: built.gauge_interval, next_out: built.output_interval, last_out: 0.0 };
     let mut state = Loop::new(case, built, writer, opts, cursor, (0.0, 0.0)).map_err(fail)?;
@@ -239,6 +239,9 @@ pub fn resume(dir: &Path, progress: &mut dyn FnMut(&Progress) -> Control) -> Res
     let mut built = case.build().map_err(|e| fail(e.into()))?;
     let initial = built.simulation.particles().len();
     let removed = ck.sim.removed_log.len();
+    if built.simulation.body_dynamics().is_some() && ck.sim.bodies.is_none() {
+        return Err(no(format!("{} has no body state (/bodies/state) and the case has floating bodies", path.display())));
+    }
     built.simulation.restore(ck.sim).map_err(|e| fail(e.into()))?;
     // A GPU run continues on the GPU, from the particle set as it lay there.
     let stepper = match ck.gpu {
@@ -249,7 +252,7 @@ pub fn resume(dir: &Path, progress: &mut dyn FnMut(&Progress) -> Control) -> Res
             let mut gpu = sph_gpu::GpuSimulation::new(inputs.params, inputs.particles, inputs.objects, inputs.rest).map_err(|e| gpu_fail(e, 0.0))?;
             let time = g.time;
             gpu.restore(g).map_err(|e| gpu_fail(e, time))?;
-            Some(GpuStepper::resumed(gpu, &built.simulation))
+            Some(GpuStepper::resumed(gpu, &built.simulation).map_err(fail)?)
         }
     };
     let r = &ck.run;
@@ -324,7 +327,7 @@ impl Loop {
     /// One step, on the CPU or the GPU; its dt, s.
     fn step(&mut self) -> Result<f64, RunError> {
         match &mut self.gpu {
-            Some(g) => g.step(),
+            Some(g) => g.step(&mut self.built.simulation),
             None => Ok(self.built.simulation.step()?.dt),
         }
     }

@@ -102,3 +102,25 @@ fn a_gpu_run_resumes_to_the_same_bits() {
     resume(&d, &mut |_| Control::Continue).unwrap();
     assert_same_run(&file(&d), &file(&reference));
 }
+
+/// A GPU run with a floating body (the GPU sums its loads, the mirror's rapier world moves it):
+/// stopped midway, it resumes on the GPU — particle set, rapier world, poses — to the bits of the
+/// uninterrupted GPU run, body series included.
+#[test]
+fn a_gpu_run_with_a_floating_body_resumes_to_the_same_bits() {
+    use debris_sph::case::Case;
+    use debris_sph::run::{resume, run_gpu, Control, RunOptions};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny-body-2d.toml");
+    let text = std::fs::read_to_string(&path).unwrap().replace("output_interval = 0.1", "output_interval = 0.02").replace("gauge_interval = 0.005", "gauge_interval = 0.002");
+    let mut case = Case::from_text_in(&text, "tiny-body-2d.toml", path.parent().map(Path::to_path_buf)).unwrap();
+    case.set_t_end(0.25, "test").unwrap();
+    let opts = |d: &Path| RunOptions { out_dir: d.to_path_buf(), snapshots: true };
+    let file = |d: &Path| d.join("tiny-body-2d.h5");
+    let reference = fresh_dir("ck-gpu-body-reference");
+    run_gpu(&case, &opts(&reference), &mut |_| Control::Continue).unwrap_or_else(|e| panic!("{e}"));
+    let d = fresh_dir("ck-gpu-body-stopped");
+    assert!(run_gpu(&case, &opts(&d), &mut |p| if p.time > 0.17 { Control::Stop("test".into()) } else { Control::Continue }).is_err());
+    resume(&d, &mut |_| Control::Continue).unwrap();
+    assert_same_run(&file(&d), &file(&reference));
+    assert_same_bodies(&file(&d), &file(&reference));
+}

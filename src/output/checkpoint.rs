@@ -121,9 +121,9 @@ impl Checkpoint {
         let poses: Vec<f64> = s.poses.iter().flat_map(pose_row).collect();
         let pd = o.new_dataset_builder().with_data(ArrayView2::from_shape((s.poses.len(), POSE_WIDTH), &poses).unwrap()).create("pose")?;
         set_str(&pd, "columns", "rotation (row-major, 9), centre (3, m), offset (3, m), angular velocity (3, rad/s), angular acceleration (3, rad/s^2), velocity (3, m/s), acceleration (3, m/s^2)")?;
-        if !s.bodies.is_empty() {
+        if let Some(bytes) = &s.bodies {
             let b = f.create_group("bodies")?;
-            let d = b.new_dataset_builder().with_data(ArrayView1::from(&s.bodies[..])).create("state")?;
+            let d = b.new_dataset_builder().with_data(ArrayView1::from(&bytes[..])).create("state")?;
             set_str(&d, "encoding", "CBOR: the rapier world (serde) and the bodies' records")?;
         }
 
@@ -237,8 +237,8 @@ impl Checkpoint {
             verlet_since_euler: u64a(&st, "verlet_since_euler")? as u32,
             poses: get::<f64>(&f.group("objects")?, "pose")?.chunks_exact(POSE_WIDTH).map(pose_from_row).collect(),
             bodies: match f.group("bodies") {
-                Ok(b) => get::<u8>(&b, "state")?,
-                Err(_) => Vec::new(),
+                Ok(b) => Some(get::<u8>(&b, "state")?),
+                Err(_) => None,
             },
         };
         let gpu = match f.group("gpu") {

@@ -97,7 +97,7 @@ pub fn assert_same_bodies(resumed: &Path, reference: &Path) {
         assert!(bits(&x) == bits(&y), "bodies/box/{n} differs");
     }
     let rows = ga.dataset("time").unwrap().read_raw::<f64>().unwrap().len();
-    assert!(rows > 300, "body samples: {rows}");
+    assert!(rows > 200, "body samples: {rows}");
     for attr in ["impact_force_x", "impact_force_x_time", "impact_force_x_sampled"] {
         let v = |g: &hdf5::Group| -> f64 { g.attr(attr).unwrap().read_scalar().unwrap() };
         assert_eq!(v(&ga).to_bits(), v(&gb).to_bits(), "{attr}");

@@ -62,8 +62,10 @@ pub struct SimState {
     pub verlet_since_euler: u32,
     /// The pose of every object (identity for those that do not move).
     pub poses: Vec<Pose>,
-    /// The body dynamics' own state ([`BodyDynamics::save_state`]); empty without bodies.
-    pub bodies: Vec<u8>,
+    /// The body dynamics' own state ([`BodyDynamics::save_state`]); None without bodies. A
+    /// restore without it leaves the dynamics as they are (a mirror of a GPU run, whose
+    /// dynamics advance in place).
+    pub bodies: Option<Vec<u8>>,
 }
 
 /// An object (fluid block, wall, obstacle) that `Particles::object` indexes.
@@ -317,8 +319,8 @@ impl Simulation {
     /// floating bodies' dynamics included.
     pub fn state(&mut self) -> Result<SimState, SimError> {
         let bodies = match &self.bodies {
-            Some(d) => d.save_state().map_err(|e| SimError::Bodies(format!("the body state cannot be saved: {e}")))?,
-            None => Vec::new(),
+            Some(d) => Some(d.save_state().map_err(|e| SimError::Bodies(format!("the body state cannot be saved: {e}")))?),
+            None => None,
         };
         self.refresh()?;
         let verlet = matches!(self.params.settings.integrator, Integrator::Verlet { .. });
@@ -362,11 +364,10 @@ impl Simulation {
         if state.poses.len() != self.objects.len() {
             return bad(&format!("it has the poses of {} objects, the case {}", state.poses.len(), self.objects.len()));
         }
-        match (&mut self.bodies, state.bodies.is_empty()) {
-            (Some(d), false) => d.load_state(&state.bodies).map_err(|e| SimError::Setup(format!("the checkpoint does not fit this case: {e}")))?,
-            (None, true) => {}
-            (Some(_), true) => return bad("it has no body state and the case has floating bodies"),
-            (None, false) => return bad("it has a body state and the case has no floating bodies"),
+        match (&mut self.bodies, &state.bodies) {
+            (Some(d), Some(b)) => d.load_state(b).map_err(|e| SimError::Setup(format!("the checkpoint does not fit this case: {e}")))?,
+            (_, None) => {}
+            (None, Some(_)) => return bad("it has a body state and the case has no floating bodies"),
         }
         self.particles = state.particles;
         self.time = state.time;

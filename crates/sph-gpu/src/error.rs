@@ -36,5 +36,5 @@ pub enum GpuError {
     TooManyRemoved { removed: u64, initial: u64, limit: f64, time: f64 },
 }
 
-/// The message a case with floating bodies or moving walls gets.
-pub const NO_MOVING: &str = "the gpu backend does not support floating bodies yet";
+/// The message a case with floating mDBC bodies gets.
+pub const NO_MOVING: &str = "the gpu backend runs floating bodies with DBC only: set the body's boundary = \"dbc\" (mDBC bodies are not on the gpu yet)";

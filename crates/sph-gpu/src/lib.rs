@@ -9,6 +9,7 @@
 //! pair loop sees them, and stay so on the GPU through the whole run: the precision of a pair
 //! does not depend on where it lies in the domain.
 
+pub mod bodies;
 pub mod buffers;
 pub mod context;
 pub mod error;

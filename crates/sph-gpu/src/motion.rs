@@ -2,7 +2,8 @@
 //! the host evaluates each moving object's pose (in f64, from its time series) at the stage's
 //! time and uploads it; `shaders/motion.wgsl` places the object's particles. The poses need the
 //! step's dt, which the GPU computes: a step with moving objects reads dt back after the
-//! predictor (one extra round trip per step; none without moving objects).
+//! predictor (one extra round trip per step; none without moving objects). Floating bodies are
+//! moving objects too, posed by the body dynamics on the host (`bodies.rs`) instead of a motion.
 
 use sph_core::boundary::motion::{Motion, Pose};
 use sph_core::boundary::RestFrame;
@@ -21,11 +22,12 @@ pub struct MovingPose {
     pub arm_ref: [f32; 4],
 }
 
-/// One moving object: its index among the objects, its motion, its reference point p (the
-/// centre of its particles' rest box, m) and its particles' ids.
+/// One moving object: its index among the objects, its motion (None for a floating body, which
+/// the body dynamics poses), its reference point p (the centre of its particles' rest box, m)
+/// and its particles' ids.
 pub struct MovingObject {
     pub object: usize,
-    pub motion: Motion,
+    pub motion: Option<Motion>,
     pub reference: [f64; 3],
     pub ids: Vec<u32>,
 }
@@ -43,8 +45,8 @@ impl Moving {
         let mut moving: Vec<MovingObject> = Vec::new();
         let mut slot_of = vec![0u32; objects.len()];
         for (k, o) in objects.iter().enumerate() {
-            if let (Some(m), true) = (&o.motion, o.kind.is_solid()) {
-                moving.push(MovingObject { object: k, motion: m.clone(), reference: [0.0; 3], ids: Vec::new() });
+            if o.kind.is_solid() && o.moves() {
+                moving.push(MovingObject { object: k, motion: o.motion.clone(), reference: [0.0; 3], ids: Vec::new() });
                 slot_of[k] = moving.len() as u32;
             }
         }
@@ -81,12 +83,14 @@ impl Moving {
         self.objects.is_empty()
     }
 
-    /// The poses at `t` (s) for the shader, after checking that every particle of every moving
-    /// object stays in the domain (as sph-core's `place_moving` does).
-    pub fn poses(&self, t: f64, shape: &GridShape, rest: &RestFrame, objects: &[ObjectInfo], domain: ([f64; 3], [f64; 3]), two_d: bool) -> Result<Vec<MovingPose>, SimError> {
+    /// The poses at `t` (s) for the shader — a motion's evaluated at `t`, a floating body's
+    /// taken from `floating` (indexed by object) — after checking that every particle of every
+    /// moving object stays in the domain (as sph-core's `place_moving` does).
+    #[allow(clippy::too_many_arguments)]
+    pub fn poses(&self, t: f64, floating: &[Pose], shape: &GridShape, rest: &RestFrame, objects: &[ObjectInfo], domain: ([f64; 3], [f64; 3]), two_d: bool) -> Result<Vec<MovingPose>, SimError> {
         let mut out = Vec::with_capacity(self.objects.len());
         for m in &self.objects {
-            let pose = m.motion.pose(t);
+            let pose = m.motion.as_ref().map_or(floating[m.object], |motion| motion.pose(t));
             let out_of = |x: [f64; 3]| (0..3).any(|a| !(two_d && a == 1) && (x[a] < domain.0[a] || x[a] > domain.1[a]));
             if let Some(&id) = m.ids.iter().find(|&&id| out_of(pose.place(rest.pos.get(id as usize)))) {
                 return Err(SimError::BoundaryLeftDomain { id, object: objects[m.object].name.clone(), pos: pose.place(rest.pos.get(id as usize)), time: t });
@@ -96,9 +100,10 @@ impl Moving {
         Ok(out)
     }
 
-    /// Place the moving particles of `p` at their pose at `t` (the initial state, on the host).
+    /// Place the particles of `p` with a prescribed motion at their pose at `t` (the initial
+    /// state, on the host; floating bodies start where the case puts them).
     pub fn place(&self, t: f64, p: &mut Particles, rest: &RestFrame) {
-        let poses: Vec<(usize, Pose)> = self.objects.iter().map(|m| (m.object, m.motion.pose(t))).collect();
+        let poses: Vec<(usize, Pose)> = self.objects.iter().filter_map(|m| m.motion.as_ref().map(|motion| (m.object, motion.pose(t)))).collect();
         for i in 0..p.len() {
             if !p.kind[i].is_solid() {
                 continue;

@@ -8,7 +8,7 @@ use crate::error::GpuError;
 const COMMON: &str = include_str!("shaders/common.wgsl");
 
 /// (name, source, needs common.wgsl)
-const SHADERS: [(&str, &str, bool); 9] = [
+const SHADERS: [(&str, &str, bool); 11] = [
     ("cell_keys", include_str!("shaders/cell_keys.wgsl"), true),
     ("counting_sort", include_str!("shaders/counting_sort.wgsl"), false),
     ("prefix_sum", include_str!("shaders/prefix_sum.wgsl"), false),
@@ -18,6 +18,8 @@ const SHADERS: [(&str, &str, bool); 9] = [
     ("symplectic", include_str!("shaders/symplectic.wgsl"), true),
     ("mdbc", include_str!("shaders/mdbc.wgsl"), true),
     ("motion", include_str!("shaders/motion.wgsl"), true),
+    ("body_loads", include_str!("shaders/body_loads.wgsl"), true),
+    ("body_loads_sum", include_str!("shaders/body_loads_sum.wgsl"), false),
 ];
 
 pub struct Pipelines {
@@ -30,6 +32,8 @@ pub struct Pipelines {
     pub symplectic: wgpu::ComputePipeline,
     pub mdbc: wgpu::ComputePipeline,
     pub motion: wgpu::ComputePipeline,
+    pub body_loads: wgpu::ComputePipeline,
+    pub body_loads_sum: wgpu::ComputePipeline,
 }
 
 /// Threads per workgroup of the per-particle passes (`WG` in the shaders).
@@ -53,6 +57,8 @@ impl Pipelines {
             symplectic: next(),
             mdbc: next(),
             motion: next(),
+            body_loads: next(),
+            body_loads_sum: next(),
         })
     }
 }

@@ -13,6 +13,7 @@
 //! a prescribed motion (`motion.rs`), dt comes back after the predictor too, the host uploads the
 //! poses at t + dt/2 and t + dt, and the motion pass places the walls after each stage.
 
+use crate::bodies::GpuBodies;
 use crate::buffers::{Buffers, ParticleSet, READBACK_BYTES};
 use crate::context::GpuContext;
 use crate::error::{GpuError, NO_MOVING};
@@ -20,6 +21,8 @@ use crate::motion::{Moving, MovingPose};
 use crate::params::GpuParams;
 use crate::pipelines::{groups, Pipelines};
 use crate::sort::{entries, CountingSort};
+use sph_core::bodies::{BodyDynamics, Stage};
+use sph_core::boundary::motion::Pose;
 use sph_core::boundary::{BoundaryCondition, RestFrame, Slip};
 use sph_core::eos::Tait;
 use sph_core::neighbours::GridShape;
@@ -130,6 +133,11 @@ pub struct GpuSimulation {
     pose_bufs: [wgpu::Buffer; 2],
     bg_motion: [wgpu::BindGroup; 2],
     motion_bytes: u64,
+    rest_local: wgpu::Buffer,
+    /// Floating bodies: their load reductions (set by `attach_bodies`) and their poses, by
+    /// object (identity for the others), as the body dynamics gave them.
+    bodies: Option<GpuBodies>,
+    floating_poses: Vec<Pose>,
     /// Domain (min, max), m: moving objects must stay in it.
     domain: ([f64; 3], [f64; 3]),
     time: f64,
@@ -175,7 +183,7 @@ impl GpuSimulation {
         let two_d = params.dim == Dim::Two;
         if !moving.is_empty() {
             // As sph-core's Simulation::new: the moving objects at their pose at t = 0.
-            moving.poses(0.0, &shape, &rest, &objects, domain, two_d)?;
+            moving.poses(0.0, &vec![Pose::IDENTITY; objects.len()], &shape, &rest, &objects, domain, two_d)?;
             moving.place(0.0, &mut particles, &rest);
         }
         let gp = GpuParams::new(&params, &shape, n);
@@ -311,6 +319,7 @@ impl GpuSimulation {
         ctx.queue.write_buffer(&b.id, 0, bytemuck::cast_slice(&id));
         ctx.queue.submit([]);
         let stats = GpuStats { initial_fluid: particles.count(ParticleKind::Fluid) as u64, ..Default::default() };
+        let objects_len = objects.len();
         Ok(GpuSimulation {
             ctx,
             pipes,
@@ -338,6 +347,9 @@ impl GpuSimulation {
             pose_bufs,
             bg_motion,
             motion_bytes,
+            rest_local,
+            bodies: None,
+            floating_poses: vec![Pose::IDENTITY; objects_len],
             domain,
             time: 0.0,
             stats,
@@ -407,6 +419,9 @@ impl GpuSimulation {
             v.push(("moving rest positions (boundary particles)".into(), self.motion_bytes, true));
             v.push(("moving poses".into(), 2 * self.pose_bufs[0].size(), false));
         }
+        if let Some(b) = &self.bodies {
+            v.push(("floating-body loads (partial sums per workgroup, centres)".into(), b.bytes, false));
+        }
         v.push(("params + stage uniforms".into(), (std::mem::size_of::<GpuParams>() + 32) as u64, false));
         v
     }
@@ -422,8 +437,98 @@ impl GpuSimulation {
         Ok(self.step_report()?.dt)
     }
 
-    /// Advance one time step; returns what it computed.
+    /// Hand the floating bodies to `dynamics` (as `sph_core::Simulation::set_body_dynamics`):
+    /// required before the first step of a case with floating bodies, which then steps with
+    /// [`GpuSimulation::step_with`].
+    pub fn attach_bodies(&mut self, dynamics: &dyn BodyDynamics) -> Result<(), GpuError> {
+        let listed = dynamics.bodies().to_vec();
+        let floating: Vec<u16> = (0..self.objects.len() as u16).filter(|&k| self.objects[k as usize].kind == ParticleKind::Floating).collect();
+        let mut sorted = listed.clone();
+        sorted.sort_unstable();
+        if sorted != floating || floating.is_empty() {
+            return Err(SimError::Setup(format!("the body dynamics drives objects {listed:?}, the floating objects are {floating:?}")).into());
+        }
+        for (k, &obj) in listed.iter().enumerate() {
+            self.floating_poses[obj as usize] = Pose { centre: dynamics.initial_centres()[k], ..Pose::IDENTITY };
+        }
+        let (a, b) = (&self.buf.a, &self.buf.b);
+        self.bodies = Some(GpuBodies::new(&self.ctx, &self.pipes, &self.params_buf, [a, b], &self.buf.ace, &self.rest_local, &self.moving, listed, self.n));
+        Ok(())
+    }
+
+    /// The floating bodies' poses, by object (identity for the other objects).
+    pub fn floating_poses(&self) -> &[Pose] {
+        &self.floating_poses
+    }
+
+    /// Set the floating bodies' poses (a resume: the poses of the checkpoint, by object).
+    pub fn set_floating_poses(&mut self, poses: &[Pose]) -> Result<(), GpuError> {
+        if poses.len() != self.objects.len() {
+            return Err(SimError::Setup(format!("{} poses for {} objects", poses.len(), self.objects.len())).into());
+        }
+        for (k, o) in self.objects.iter().enumerate() {
+            if o.kind == ParticleKind::Floating {
+                self.floating_poses[k] = poses[k];
+            }
+        }
+        Ok(())
+    }
+
+    /// Centres of mass of the bodies now (m), in the dynamics' order.
+    fn body_centres(&self, bodies: &GpuBodies) -> Vec<[f64; 3]> {
+        bodies.objects.iter().map(|&o| {
+            let p = &self.floating_poses[o as usize];
+            [0, 1, 2].map(|a| p.centre[a] + p.offset[a])
+        }).collect()
+    }
+
+    /// Sum the bodies' loads on set `set` at the current poses, read them back with the
+    /// status words and advance the bodies over `stage`; returns the step's dt (s).
+    fn advance_bodies(&mut self, mut enc: wgpu::CommandEncoder, set: usize, stage: Stage, dynamics: &mut dyn BodyDynamics) -> Result<f64, GpuError> {
+        let bodies = self.bodies.as_ref().expect("attached bodies");
+        bodies.set_centres(&self.ctx, &self.body_centres(bodies), &self.shape);
+        bodies.encode(&mut enc, &self.pipes, set, self.n, &self.buf.status);
+        self.ctx.queue.submit([enc.finish()]);
+        let bytes = self.ctx.map_read(&bodies.readback)?;
+        let w: &[u32] = bytemuck::cast_slice(&bytes[..32]);
+        let dt = f32::from_bits(w[3]) as f64;
+        if !(dt.is_finite() && dt > 0.0) {
+            let f = |k: usize| f32::from_bits(w[k]) as f64;
+            return Err(SimError::BadTimeStep { dt, time: self.time, step: self.stats.steps, ace_max: f(0).sqrt(), vel_max: f(1).sqrt() }.into());
+        }
+        let loads = bodies.loads(&bytes, self.params.mass);
+        let span = if stage == Stage::Predictor { 0.5 * dt } else { dt };
+        dynamics.advance(stage, self.time, span, &loads, &mut self.floating_poses).map_err(SimError::Bodies)?;
+        Ok(dt)
+    }
+
+    /// Upload the moving objects' poses at `t` (s) into pose buffer `k`.
+    fn upload_poses(&self, k: usize, t: f64) -> Result<(), GpuError> {
+        let two_d = self.params.dim == Dim::Two;
+        let poses = self.moving.poses(t, &self.floating_poses, &self.shape, &self.rest, &self.objects, self.domain, two_d)?;
+        self.ctx.queue.write_buffer(&self.pose_bufs[k], 0, bytemuck::cast_slice(&poses));
+        Ok(())
+    }
+
+    /// Advance one time step; returns what it computed. A case with floating bodies steps with
+    /// [`GpuSimulation::step_with`].
     pub fn step_report(&mut self) -> Result<GpuStep, GpuError> {
+        self.step_with(None)
+    }
+
+    /// Advance one time step, the floating bodies (if any) by `dynamics` between the stages
+    /// (as sph-core's symplectic step: over dt/2 under the loads at t, then over dt under the
+    /// loads at t + dt/2); returns what it computed.
+    pub fn step_with(&mut self, dynamics: Option<&mut dyn BodyDynamics>) -> Result<GpuStep, GpuError> {
+        let mut dynamics = match (self.bodies.is_some(), dynamics) {
+            (true, Some(d)) => Some(d),
+            (true, None) => return Err(SimError::Setup("the case has floating bodies: step it with their dynamics".into()).into()),
+            (false, Some(_)) => return Err(SimError::Setup("body dynamics given for a case without attached floating bodies".into()).into()),
+            (false, None) if self.objects.iter().any(|o| o.kind == ParticleKind::Floating) => {
+                return Err(SimError::Setup("the case has floating bodies but no body dynamics was attached".into()).into())
+            }
+            (false, None) => None,
+        };
         let mut enc = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("step") });
         self.encode_sort(&mut enc, true);
         self.encode_interaction(&mut enc, 0);
@@ -438,7 +543,17 @@ impl GpuSimulation {
             pass.set_bind_group(1, &self.bg_stage[0], &[]);
             pass.dispatch_workgroups(groups(self.n), 1, 1);
         }
-        if !self.moving.is_empty() {
+        let mut dt_stage = 0.0;
+        if let Some(d) = dynamics.as_mut() {
+            // The bodies over dt/2 under the loads at t (which set A's rates give).
+            dt_stage = self.advance_bodies(enc, 0, Stage::Predictor, &mut **d)?;
+            self.upload_poses(0, self.time + 0.5 * dt_stage)?;
+            enc = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("step, second stage") });
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("motion, t + dt/2"), timestamp_writes: None });
+            pass.set_pipeline(&self.pipes.motion);
+            pass.set_bind_group(0, &self.bg_motion[0], &[]);
+            pass.dispatch_workgroups(groups(self.n), 1, 1);
+        } else if !self.moving.is_empty() {
             // The poses need this step's dt: read it back, upload the poses at t + dt/2 and
             // t + dt, and place the moving particles of the predicted state.
             enc.copy_buffer_to_buffer(&self.buf.status, 0, &self.buf.readback, 0, 32);
@@ -450,10 +565,8 @@ impl GpuSimulation {
                 let f = |k: usize| f32::from_bits(w[k]) as f64;
                 return Err(SimError::BadTimeStep { dt, time: self.time, step: self.stats.steps, ace_max: f(0).sqrt(), vel_max: f(1).sqrt() }.into());
             }
-            let two_d = self.params.dim == Dim::Two;
             for (k, t) in [self.time + 0.5 * dt, self.time + dt].into_iter().enumerate() {
-                let poses = self.moving.poses(t, &self.shape, &self.rest, &self.objects, self.domain, two_d)?;
-                self.ctx.queue.write_buffer(&self.pose_bufs[k], 0, bytemuck::cast_slice(&poses));
+                self.upload_poses(k, t)?;
             }
             enc = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("step, second stage") });
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("motion, t + dt/2"), timestamp_writes: None });
@@ -469,11 +582,22 @@ impl GpuSimulation {
             pass.set_bind_group(0, &self.bg_symp, &[]);
             pass.set_bind_group(1, &self.bg_stage[1], &[]);
             pass.dispatch_workgroups(groups(self.n), 1, 1);
-            if !self.moving.is_empty() {
+            if !self.moving.is_empty() && dynamics.is_none() {
                 pass.set_pipeline(&self.pipes.motion);
                 pass.set_bind_group(0, &self.bg_motion[1], &[]);
                 pass.dispatch_workgroups(groups(self.n), 1, 1);
             }
+        }
+        if let Some(d) = dynamics {
+            // The bodies over dt under the loads at t + dt/2 (set B's rates), then every moving
+            // object placed at t + dt.
+            self.advance_bodies(enc, 1, Stage::Corrector, d)?;
+            self.upload_poses(1, self.time + dt_stage)?;
+            enc = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("step, placement") });
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("motion, t + dt"), timestamp_writes: None });
+            pass.set_pipeline(&self.pipes.motion);
+            pass.set_bind_group(0, &self.bg_motion[1], &[]);
+            pass.dispatch_workgroups(groups(self.n), 1, 1);
         }
         let removal_bin = 2 * self.shape.cell_count() as u64;
         enc.copy_buffer_to_buffer(&self.buf.status, 0, &self.buf.readback, 0, 32);
@@ -673,6 +797,7 @@ struct RawSet {
 fn code_of(kind: ParticleKind, condition: BoundaryCondition) -> u32 {
     match (kind, condition) {
         (ParticleKind::Fluid, _) => 0,
+        (ParticleKind::Floating, _) => 4,
         (_, BoundaryCondition::Mdbc(_)) => 1,
         _ => 2,
     }
@@ -684,7 +809,7 @@ fn validate(params: &Params, particles: &Particles, objects: &[ObjectInfo], rest
     if particles.count(ParticleKind::Fluid) == 0 {
         return Err(SimError::Setup("the case has no fluid particles".into()).into());
     }
-    if objects.iter().any(|o| o.kind == ParticleKind::Floating) {
+    if objects.iter().any(|o| o.kind == ParticleKind::Floating && matches!(o.boundary, BoundaryCondition::Mdbc(_))) {
         return Err(GpuError::Unsupported(NO_MOVING.into()));
     }
     if let Some(o) = objects.iter().find(|o| o.motion.is_some() && matches!(o.boundary, BoundaryCondition::Mdbc(_))) {

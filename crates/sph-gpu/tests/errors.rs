@@ -7,14 +7,25 @@ use sph_core::{DensityDiffusion, Dim, ObjectInfo};
 use sph_gpu::{GpuError, GpuSimulation, NO_MOVING};
 
 #[test]
-fn floating_bodies_are_refused() {
-    let (params, particles, mut objects, rest) = common::dam_break(Dim::Two, DensityDiffusion::None);
-    objects[1] = ObjectInfo::floating("tank", BoundaryCondition::Dbc);
-    match GpuSimulation::with_context(common::context(), params, particles, objects, rest) {
+fn floating_mdbc_bodies_are_refused_and_dbc_ones_need_their_dynamics() {
+    use sph_core::boundary::Slip;
+    let (params, mut particles, mut objects, rest) = common::dam_break(Dim::Two, DensityDiffusion::None);
+    // The tank as a floating body.
+    for i in 0..particles.len() {
+        if particles.object[i] == 1 {
+            particles.kind[i] = sph_core::ParticleKind::Floating;
+        }
+    }
+    objects[1] = ObjectInfo::floating("tank", BoundaryCondition::Mdbc(Slip::Vel0));
+    match GpuSimulation::with_context(common::context(), params.clone(), particles.clone(), objects.clone(), rest.clone()) {
         Err(GpuError::Unsupported(m)) => assert_eq!(m, NO_MOVING),
         Err(e) => panic!("wrong error: {e}"),
-        Ok(_) => panic!("a floating body was accepted"),
+        Ok(_) => panic!("a floating mDBC body was accepted"),
     }
+    objects[1] = ObjectInfo::floating("tank", BoundaryCondition::Dbc);
+    let mut sim = GpuSimulation::with_context(common::context(), params, particles, objects, rest).unwrap();
+    let e = sim.step().unwrap_err().to_string();
+    assert!(e.contains("no body dynamics was attached"), "{e}");
 }
 
 #[test]

@@ -39,7 +39,7 @@ def run(
 
     case: a :class:`Case` or the path of a case file.
     backend: ``"cpu"``, or ``"gpu"`` (sph-gpu through Vulkan: DBC and mDBC walls, moving DBC
-        walls, no floating bodies yet; the same output file and checkpoints).
+        walls, floating DBC bodies; the same output file and checkpoints).
     threads: worker threads (default: all cores).
     out: output folder (default ``out/<case name>``).
     progress: ``True`` for a tqdm bar when tqdm is installed, ``False`` for none, or a callable

@@ -72,6 +72,9 @@ const CODE_FLUID: u32 = 0u;
 const CODE_MDBC: u32 = 1u;
 const CODE_DBC: u32 = 2u;
 const CODE_OFF: u32 = 3u;
+// A floating body's particle (DBC): moved by the body dynamics (motion.wgsl), its fluid load
+// summed per body (body_loads.wgsl).
+const CODE_FLOAT: u32 = 4u;
 // Bit 31: removed (out of domain, density out of range, displacement); sorted into the bin
 // after the last cell and ignored by every pass.
 const REMOVED: u32 = 0x80000000u;

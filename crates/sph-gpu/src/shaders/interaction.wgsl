@@ -5,7 +5,10 @@
 // artificial viscosity (eq. 6) and the viscous time-step term, gathered per particle (no writes
 // to neighbours). Fluid particles sum over every neighbour but switched-off mDBC particles; DBC
 // particles sum continuity over fluid neighbours only (Crespo et al. 2007) and get no
-// acceleration; mDBC particles are skipped (the mDBC pass sets their density).
+// acceleration; mDBC particles are skipped (the mDBC pass sets their density). A floating body's
+// particle sums continuity and the pressure and viscous forces (α of the fluid) of its fluid
+// neighbours — the exact reaction of what they feel from it; fluid sees it with α of the fluid
+// and without diffusion (sph-core FloatingPass).
 //
 // Particles are visited in sorted order i; their data are at slot i after a reorder (first
 // stage), at slot perm[i] between the symplectic stages (the sort's permutation). Rates are
@@ -56,12 +59,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let ida = idcode[a];
     let code_a = code_of(ida);
-    if (is_removed(ida) || (code_a != CODE_FLUID && code_a != CODE_DBC)) {
+    if (is_removed(ida) || (code_a != CODE_FLUID && code_a != CODE_DBC && code_a != CODE_FLOAT)) {
         ace[a] = vec4<f32>(0.0);
         visc[a] = 0.0;
         return;
     }
     let fluid = code_a == CODE_FLUID;
+    let floating = code_a == CODE_FLOAT;
     let pa = pos[a];
     let va = vel[a];
     let rho_a = pa.w;
@@ -111,6 +115,17 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                         let f = grad_factor(sqrt(r2), P);
                         cont = cont + m * inv_rb * f * dv_r;
                         vmax = max(vmax, max(dv_r, 0.0) * inv_r2e);
+                        if (floating) {
+                            let pf = m * (pr_a * inv_rb + vb.w * inv_ra);
+                            var vf = 0.0;
+                            if (dv_r < 0.0) {
+                                vf = -m * 2.0 * P.alpha_c0_h * dv_r * inv_r2e / (rho_a + rho_b);
+                            }
+                            let w = -(pf + vf) * f;
+                            sx = sx + w * rx;
+                            sy = sy + w * ry;
+                            sz = sz + w * rz;
+                        }
                         continue;
                     }
                     let wc = code_of(idcode[b]);
@@ -159,6 +174,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     if (fluid) {
         ace[a] = vec4<f32>(sx, sy, sz, rho_a * cont + diffusion);
+    } else if (floating) {
+        ace[a] = vec4<f32>(sx, sy, sz, rho_a * cont);
     } else {
         ace[a] = vec4<f32>(0.0, 0.0, 0.0, rho_a * cont);
     }

@@ -7,8 +7,8 @@
 //   v^{n+1} = v^n + dt·a^{n+½}, x^{n+1} = x^n + dt·(v^n + v^{n+1})/2,
 //   ρ^{n+1} = ρ^n (2 − ε)/(2 + ε), ε = −(ρ̇^{n+½}/ρ^{n+½})·dt.
 //
-// Only fluid particles move; DBC walls update their density the same way, clamped to ρ0 from
-// below (boundary/dbc.rs); mDBC walls keep theirs. Positions stay relative to the corner of the
+// Only fluid particles move; DBC walls and floating bodies update their density the same way,
+// clamped to ρ0 from below (boundary/dbc.rs); mDBC walls keep theirs. Positions stay relative to the corner of the
 // cell of state n (cell_keys.wgsl renormalises them). A fluid particle that leaves the domain,
 // the density range or moves more than 0.9 cell is marked removed; a non-finite value, or a DBC
 // density above rho_max, is recorded as an error in the status words.
@@ -38,7 +38,7 @@ fn update_density(code: u32, old: f32, updated: f32) -> f32 {
     if (code == CODE_FLUID) {
         return updated;
     }
-    if (code == CODE_DBC) {
+    if (code == CODE_DBC || code == CODE_FLOAT) {
         return max(updated, P.rho0);
     }
     return old;
@@ -118,7 +118,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 out_id = id | REMOVED;
             }
         }
-    } else if (!is_finite(rho) || (code == CODE_DBC && rho > P.rho_max)) {
+    } else if (!is_finite(rho) || ((code == CODE_DBC || code == CODE_FLOAT) && rho > P.rho_max)) {
         error_at(j);
     }
     b_id[j] = out_id;
