@@ -10,8 +10,9 @@
 //! the validator's messages. `tests/fuzz_corpus.rs` replays the corpus in CI.
 //!
 //! `cargo run --release --example fuzz_cases -- [minutes] [seed]` (defaults: 10 minutes, seed 1).
-//! (cargo-fuzz needs a nightly compiler; this needs none, and finds what panics, not what only
-//! coverage guidance would reach.)
+//! (The coverage-guided counterpart is the cargo-fuzz target `fuzz/fuzz_targets/parse_case.rs`,
+//! which also runs on stable without a sanitizer: `scripts/fuzz.sh [seconds]`. This one needs no
+//! libFuzzer and writes its finds to the kept corpus.)
 
 use debris_sph::case::Case;
 use std::collections::hash_map::DefaultHasher;
