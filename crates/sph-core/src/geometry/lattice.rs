@@ -24,7 +24,10 @@ impl Lattice {
 
     /// Index of the voxel boundary nearest to coordinate `x` (m).
     pub fn snap(&self, x: f64) -> i64 {
-        (x / self.dp).round() as i64
+        // Clamped to ±2⁵³ voxels, so that box arithmetic (layers added, hi − lo) cannot overflow
+        // on absurd inputs (a coordinate of 1e300 m), which the particle-count check then refuses.
+        const LIMIT: f64 = (1u64 << 53) as f64;
+        (x / self.dp).round().clamp(-LIMIT, LIMIT) as i64
     }
 
     /// The voxels of the box `[min, max]` (m) after snapping its faces.
@@ -54,5 +57,21 @@ impl Lattice {
             Dim::Three => (lo, hi),
             Dim::Two => ([lo[0], -0.5 * self.dp, lo[2]], [hi[0], 0.5 * self.dp, hi[2]]),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn absurd_coordinates_snap_to_a_bounded_voxel_so_box_arithmetic_cannot_overflow() {
+        let lat = Lattice { dp: 0.01, dim: Dim::Three };
+        assert_eq!(lat.snap(0.125), 13);
+        assert_eq!(lat.snap(1e300), 1 << 53);
+        assert_eq!(lat.snap(-9.223372036854775808e18), -(1 << 53));
+        let b = lat.voxel_box([-1e300, 0.0, 0.0], [1e300, 0.1, 0.1]);
+        // hi − lo and a few layers more stay far from i64's range.
+        assert_eq!(b.hi[0].checked_sub(b.lo[0]).and_then(|d| d.checked_add(10)), Some((1 << 54) + 10));
     }
 }
