@@ -6,10 +6,10 @@
 //! exactly as for a CPU run: one HDF5 layout, one gauge code. The mirror doubles the particle
 //! memory on the host, not on the GPU.
 //!
-//! Floating bodies (DBC) run with the mirror's body dynamics: the GPU sums each body's fluid
-//! load per stage, the mirror's rapier world advances the bodies — and keeps their records, which
-//! the output file is written from — and the poses go back to the GPU. Cases with floating mDBC
-//! bodies, moving mDBC walls or the Verlet integrator are refused with the backend's error.
+//! Floating bodies run with the mirror's body dynamics: the GPU sums each body's fluid load per
+//! stage, the mirror's rapier world advances the bodies — and keeps their records, which the
+//! output file is written from — and the poses go back to the GPU. Cases with the Verlet
+//! integrator are refused with the backend's error.
 //! Checkpoints of a GPU run hold the mirror's state and the GPU's particle set as it lies in
 //! memory (`GpuSimulation::state`), so that a resumed run takes the same steps bit for bit.
 

@@ -38,7 +38,7 @@ enum Command {
         #[arg(long, value_name = "RUN_DIR", conflicts_with_all = ["case", "dp", "t_end", "out", "no_snapshots", "backend"])]
         resume: Option<PathBuf>,
         /// Where the steps run: `cpu` (sph-core), or `gpu` (sph-gpu through Vulkan: symplectic,
-        /// DBC and mDBC walls, moving DBC walls, floating DBC bodies; the same HDF5 file and
+        /// DBC and mDBC walls, fixed or moving, floating bodies; the same HDF5 file and
         /// checkpoints as a CPU run).
         #[arg(long, value_enum, default_value_t = Backend::Cpu)]
         backend: Backend,

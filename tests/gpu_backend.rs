@@ -1,11 +1,10 @@
 //! `debris-sph run --backend gpu` through the library: a shipped case on the GPU (lavapipe in
 //! CI) writes the same HDF5 file as on the CPU — gauges, snapshots, statistics — with the same
 //! step count and values within the parity tolerances; a particle the GPU removes is logged with
-//! its reason; a floating body moves as on the CPU; a floating mDBC body is refused with the
-//! backend's message.
+//! its reason; a floating body (DBC and mDBC) moves as on the CPU.
 
 use debris_sph::case::Case;
-use debris_sph::run::{run, run_gpu, Control, RunError, RunOptions};
+use debris_sph::run::{run, run_gpu, Control, RunOptions};
 use std::path::{Path, PathBuf};
 
 fn case(name: &str) -> Case {
@@ -124,49 +123,39 @@ fn particles_the_gpu_removes_are_counted_and_logged_with_their_reason() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-#[test]
-fn a_floating_mdbc_body_is_refused() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny-body-2d.toml");
-    let text = std::fs::read_to_string(&path).unwrap().replace("material = \"hdpe\"", "material = \"hdpe\"\nboundary = \"mdbc\"");
-    let c = Case::from_text_in(&text, "tiny-body-2d.toml + mdbc body", path.parent().map(Path::to_path_buf)).unwrap();
-    let out = tmp("refused");
-    match run_gpu(&c, &RunOptions { out_dir: out, snapshots: false }, &mut |_| Control::Continue) {
-        Err(f) => match f.error {
-            RunError::Gpu { error, .. } => assert_eq!(error.to_string(), debris_sph::sph_gpu::NO_MOVING),
-            e => panic!("wrong error: {e}"),
-        },
-        Ok(_) => panic!("a floating mDBC body ran on the GPU"),
-    }
-}
-
-/// A box pushed along the floor by a 2D dam break, on both backends: the GPU sums the box's fluid
-/// load per stage, the mirror's rapier world moves it, the poses go back up. Same step count,
-/// the box's path within 0.4 % of the distance it is pushed (5.4 cm; the samples' times differ
-/// by dt's f32 rounding), the peak fluid force within 0.5 %, the impact force m·max|a_x| within 1 %.
+/// A box pushed along the floor by a 2D dam break, on both backends, with DBC and with mDBC body
+/// particles: the GPU sums the box's fluid load per stage, the mirror's rapier world moves it, the
+/// poses go back up (and turn the mDBC ghost vectors). Same step count, the box's path within
+/// 0.4 % of the distance it is pushed (the samples' times differ by dt's f32 rounding), the peak
+/// fluid force within 0.5 %, the impact force m·max|a_x| within 1 %.
 #[test]
 fn a_floating_body_moves_on_the_gpu_as_on_the_cpu() {
-    let mut c = Case::from_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny-body-2d.toml")).unwrap();
-    c.set_t_end(0.2, "test").unwrap();
-    let (gdir, cdir) = (tmp("body-gpu"), tmp("body-cpu"));
-    let g = run_gpu(&c, &RunOptions { out_dir: gdir.clone(), snapshots: false }, &mut |_| Control::Continue).unwrap_or_else(|e| panic!("{e}"));
-    let s = run(&c, &RunOptions { out_dir: cdir.clone(), snapshots: false }, &mut |_| Control::Continue).unwrap();
-    assert_eq!(g.steps, s.steps);
-    let (gf, cf) = (hdf5::File::open(&g.output).unwrap(), hdf5::File::open(&s.output).unwrap());
-    let (xg, xc) = (read(&gf, "bodies/box/position"), read(&cf, "bodies/box/position"));
-    assert_eq!(xg.len(), xc.len());
-    let worst = xg.iter().zip(&xc).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-    let moved = xc[xc.len() - 3] - xc[0];
-    println!("box: moved {moved:.4} m, max |GPU − CPU| = {worst:.3e} m");
-    assert!(moved > 0.02, "the box was pushed {moved} m");
-    assert!(worst < 4e-3 * moved, "the box's path differs by {worst} m");
-    let (fg, fc) = (read(&gf, "bodies/box/fluid_force"), read(&cf, "bodies/box/fluid_force"));
-    let peak = |f: &[f64]| f.chunks(3).map(|v| v[0]).fold(0.0, f64::max);
-    let (pg, pc) = (peak(&fg), peak(&fc));
-    println!("peak fluid force x: GPU {pg:.4} N, CPU {pc:.4} N");
-    assert!(pc > 0.1 && (pg / pc - 1.0).abs() < 5e-3, "peak fluid force {pg} vs {pc} N");
-    let (ig, ic) = (g.bodies[0].impact_force_x, s.bodies[0].impact_force_x);
-    println!("impact force: GPU {ig:.3} N, CPU {ic:.3} N");
-    assert!((ig / ic - 1.0).abs() < 1e-2, "impact force {ig} vs {ic} N");
-    let _ = std::fs::remove_dir_all(&gdir);
-    let _ = std::fs::remove_dir_all(&cdir);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny-body-2d.toml");
+    for boundary in ["dbc", "mdbc"] {
+        let text = std::fs::read_to_string(&path).unwrap().replace("material = \"hdpe\"", &format!("material = \"hdpe\"\nboundary = \"{boundary}\""));
+        let mut c = Case::from_text_in(&text, "tiny-body-2d.toml", path.parent().map(Path::to_path_buf)).unwrap();
+        c.set_t_end(0.2, "test").unwrap();
+        let (gdir, cdir) = (tmp(&format!("body-{boundary}-gpu")), tmp(&format!("body-{boundary}-cpu")));
+        let g = run_gpu(&c, &RunOptions { out_dir: gdir.clone(), snapshots: false }, &mut |_| Control::Continue).unwrap_or_else(|e| panic!("{e}"));
+        let s = run(&c, &RunOptions { out_dir: cdir.clone(), snapshots: false }, &mut |_| Control::Continue).unwrap();
+        assert_eq!(g.steps, s.steps, "{boundary}");
+        let (gf, cf) = (hdf5::File::open(&g.output).unwrap(), hdf5::File::open(&s.output).unwrap());
+        let (xg, xc) = (read(&gf, "bodies/box/position"), read(&cf, "bodies/box/position"));
+        assert_eq!(xg.len(), xc.len());
+        let worst = xg.iter().zip(&xc).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let moved = xc[xc.len() - 3] - xc[0];
+        println!("{boundary} box: moved {moved:.4} m, max |GPU − CPU| = {worst:.3e} m");
+        assert!(moved > 0.02, "{boundary}: the box was pushed {moved} m");
+        assert!(worst < 4e-3 * moved, "{boundary}: the box's path differs by {worst} m");
+        let (fg, fc) = (read(&gf, "bodies/box/fluid_force"), read(&cf, "bodies/box/fluid_force"));
+        let peak = |f: &[f64]| f.chunks(3).map(|v| v[0]).fold(0.0, f64::max);
+        let (pg, pc) = (peak(&fg), peak(&fc));
+        println!("{boundary} peak fluid force x: GPU {pg:.4} N, CPU {pc:.4} N");
+        assert!(pc > 0.1 && (pg / pc - 1.0).abs() < 5e-3, "{boundary}: peak fluid force {pg} vs {pc} N");
+        let (ig, ic) = (g.bodies[0].impact_force_x, s.bodies[0].impact_force_x);
+        println!("{boundary} impact force: GPU {ig:.3} N, CPU {ic:.3} N");
+        assert!((ig / ic - 1.0).abs() < 1e-2, "{boundary}: impact force {ig} vs {ic} N");
+        let _ = std::fs::remove_dir_all(&gdir);
+        let _ = std::fs::remove_dir_all(&cdir);
+    }
 }

@@ -35,6 +35,3 @@ pub enum GpuError {
     )]
     TooManyRemoved { removed: u64, initial: u64, limit: f64, time: f64 },
 }
-
-/// The message a case with floating mDBC bodies gets.
-pub const NO_MOVING: &str = "the gpu backend runs floating bodies with DBC only: set the body's boundary = \"dbc\" (mDBC bodies are not on the gpu yet)";

@@ -20,7 +20,7 @@ mod simulation;
 pub mod sort;
 
 pub use context::GpuContext;
-pub use error::{GpuError, NO_MOVING};
+pub use error::GpuError;
 #[cfg(feature = "broken-terms")]
 pub use simulation::BrokenTerms;
 pub use simulation::{GpuSimulation, GpuState, GpuStats, GpuStep, RemovedOnGpu};

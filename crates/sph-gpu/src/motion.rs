@@ -10,7 +10,7 @@ use sph_core::boundary::RestFrame;
 use sph_core::neighbours::GridShape;
 use sph_core::{ObjectInfo, Particles, SimError};
 
-/// Must match `MovingPose` in shaders/motion.wgsl (8 × vec4, 128 B).
+/// Must match `MovingPose` in shaders/common.wgsl (10 × vec4, 160 B).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct MovingPose {
@@ -20,6 +20,8 @@ pub struct MovingPose {
     pub omega: [f32; 4],
     pub vel: [f32; 4],
     pub arm_ref: [f32; 4],
+    pub acc: [f32; 4],
+    pub alpha: [f32; 4],
 }
 
 /// One moving object: its index among the objects, its motion (None for a floating body, which
@@ -134,5 +136,7 @@ fn pack(pose: &Pose, p: [f64; 3], shape: &GridShape) -> MovingPose {
         omega: f4(pose.omega),
         vel: f4(pose.velocity),
         arm_ref: f4(arm),
+        acc: f4(pose.acceleration),
+        alpha: f4(pose.alpha),
     }
 }

@@ -1,6 +1,6 @@
-//! `GpuSimulation`: sph-core's `Simulation` (symplectic scheme, DBC and mDBC walls, moving DBC
-//! walls) with the
-//! particle data on the GPU. One step is one command submission:
+//! `GpuSimulation`: sph-core's `Simulation` (symplectic scheme, DBC and mDBC walls, fixed or
+//! moving, floating bodies) with the particle data on the GPU. One step is one command
+//! submission:
 //!
 //! cell keys → counting sort → reorder (set B → A) → mDBC + interaction (A) → dt maxima →
 //! predictor (A → B) → cell keys → counting sort (the permutation only) → mDBC + interaction (B
@@ -11,12 +11,15 @@
 //! (particles move a fraction of a cell in dt/2, so the access stays nearly in order). Only the
 //! status words (dt, maxima, errors, removals: 40 bytes) come back per step. With walls moved by
 //! a prescribed motion (`motion.rs`), dt comes back after the predictor too, the host uploads the
-//! poses at t + dt/2 and t + dt, and the motion pass places the walls after each stage.
+//! poses at t + dt/2 and t + dt, and the motion pass places the walls after each stage. With
+//! floating bodies, each stage ends with the bodies' load sums (`bodies.rs`) read back with the
+//! status words, the body dynamics advance on the host, and the new poses go up before the motion
+//! pass: three submissions per step.
 
 use crate::bodies::GpuBodies;
 use crate::buffers::{Buffers, ParticleSet, READBACK_BYTES};
 use crate::context::GpuContext;
-use crate::error::{GpuError, NO_MOVING};
+use crate::error::GpuError;
 use crate::motion::{Moving, MovingPose};
 use crate::params::GpuParams;
 use crate::pipelines::{groups, Pipelines};
@@ -247,15 +250,6 @@ impl GpuSimulation {
             usage: wgpu::BufferUsages::STORAGE,
         });
         let wall_bytes = if any_mdbc { 16 * wall.len() as u64 } else { 0 };
-        let mdbc_group = |set: &ParticleSet, direct: u32| {
-            let order = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("mdbc order"),
-                contents: bytemuck::cast_slice(&[direct, 0, 0, 0]),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-            group(&pipes.mdbc, 0, "mdbc", &[&params_buf, &sort.bins, &sort.perm, &set.pos, &set.vel, &set.cell, &set.id, &wall_buf, &order])
-        };
-        let bg_mdbc = [mdbc_group(a, 1), mdbc_group(b, 0)];
         let bg_dt = group(&pipes.dt_reduce, 0, "dt_reduce", &[&params_buf, &a.vel, &a.id, &buf.ace, &buf.visc, &buf.status]);
         let bg_symp = group(
             &pipes.symplectic,
@@ -279,6 +273,17 @@ impl GpuSimulation {
                 mapped_at_creation: false,
             })
         });
+        // The first stage's mDBC pass (set A, at t) turns moving walls by the poses at t (pose
+        // buffer 1, rewritten at the start of the step), the second's (B) by those at t + dt/2.
+        let mdbc_group = |set: &ParticleSet, direct: u32, poses: &wgpu::Buffer| {
+            let order = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("mdbc order"),
+                contents: bytemuck::cast_slice(&[direct, 0, 0, 0]),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            group(&pipes.mdbc, 0, "mdbc", &[&params_buf, &sort.bins, &sort.perm, &set.pos, &set.vel, &set.cell, &set.id, &wall_buf, &order, &rest_local, poses])
+        };
+        let bg_mdbc = [mdbc_group(a, 1, &pose_bufs[1]), mdbc_group(b, 0, &pose_bufs[0])];
         let bg_motion = [0, 1].map(|k| group(&pipes.motion, 0, "motion", &[&params_buf, &b.pos, &b.vel, &b.cell, &b.id, &rest_local, &pose_bufs[k]]));
         let bg_stage = [0u32, 1].map(|st| {
             let u = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -529,6 +534,10 @@ impl GpuSimulation {
             }
             (false, None) => None,
         };
+        if self.any_mdbc && !self.moving.is_empty() {
+            // The first stage's mDBC pass turns moving walls by their poses at t.
+            self.upload_poses(1, self.time)?;
+        }
         let mut enc = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("step") });
         self.encode_sort(&mut enc, true);
         self.encode_interaction(&mut enc, 0);
@@ -797,6 +806,7 @@ struct RawSet {
 fn code_of(kind: ParticleKind, condition: BoundaryCondition) -> u32 {
     match (kind, condition) {
         (ParticleKind::Fluid, _) => 0,
+        (ParticleKind::Floating, BoundaryCondition::Mdbc(_)) => 5,
         (ParticleKind::Floating, _) => 4,
         (_, BoundaryCondition::Mdbc(_)) => 1,
         _ => 2,
@@ -808,12 +818,6 @@ fn validate(params: &Params, particles: &Particles, objects: &[ObjectInfo], rest
     let s = &params.settings;
     if particles.count(ParticleKind::Fluid) == 0 {
         return Err(SimError::Setup("the case has no fluid particles".into()).into());
-    }
-    if objects.iter().any(|o| o.kind == ParticleKind::Floating && matches!(o.boundary, BoundaryCondition::Mdbc(_))) {
-        return Err(GpuError::Unsupported(NO_MOVING.into()));
-    }
-    if let Some(o) = objects.iter().find(|o| o.motion.is_some() && matches!(o.boundary, BoundaryCondition::Mdbc(_))) {
-        return Err(GpuError::Unsupported(format!("the gpu backend moves DBC walls only: '{}' is an mDBC wall with a prescribed motion", o.name)));
     }
     if let Integrator::Verlet { .. } = s.integrator {
         return Err(GpuError::Unsupported("the gpu backend runs the symplectic integrator only".into()));

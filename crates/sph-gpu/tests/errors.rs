@@ -4,40 +4,28 @@ mod common;
 
 use sph_core::boundary::BoundaryCondition;
 use sph_core::{DensityDiffusion, Dim, ObjectInfo};
-use sph_gpu::{GpuError, GpuSimulation, NO_MOVING};
+use sph_gpu::GpuSimulation;
 
 #[test]
-fn floating_mdbc_bodies_are_refused_and_dbc_ones_need_their_dynamics() {
+fn floating_bodies_need_their_dynamics() {
     use sph_core::boundary::Slip;
-    let (params, mut particles, mut objects, rest) = common::dam_break(Dim::Two, DensityDiffusion::None);
-    // The tank as a floating body.
-    for i in 0..particles.len() {
-        if particles.object[i] == 1 {
-            particles.kind[i] = sph_core::ParticleKind::Floating;
+    for condition in [BoundaryCondition::Dbc, BoundaryCondition::Mdbc(Slip::Vel0)] {
+        let (params, mut particles, mut objects, rest) = common::dam_break(Dim::Two, DensityDiffusion::None);
+        // The tank as a floating body.
+        for i in 0..particles.len() {
+            if particles.object[i] == 1 {
+                particles.kind[i] = sph_core::ParticleKind::Floating;
+            }
         }
+        objects[1] = ObjectInfo::floating("tank", condition);
+        let mut sim = GpuSimulation::with_context(common::context(), params, particles, objects, rest).unwrap();
+        let e = sim.step().unwrap_err().to_string();
+        assert!(e.contains("no body dynamics was attached"), "{e}");
     }
-    objects[1] = ObjectInfo::floating("tank", BoundaryCondition::Mdbc(Slip::Vel0));
-    match GpuSimulation::with_context(common::context(), params.clone(), particles.clone(), objects.clone(), rest.clone()) {
-        Err(GpuError::Unsupported(m)) => assert_eq!(m, NO_MOVING),
-        Err(e) => panic!("wrong error: {e}"),
-        Ok(_) => panic!("a floating mDBC body was accepted"),
-    }
-    objects[1] = ObjectInfo::floating("tank", BoundaryCondition::Dbc);
-    let mut sim = GpuSimulation::with_context(common::context(), params, particles, objects, rest).unwrap();
-    let e = sim.step().unwrap_err().to_string();
-    assert!(e.contains("no body dynamics was attached"), "{e}");
 }
 
 #[test]
-fn moving_mdbc_walls_are_refused_and_a_gate_leaving_the_domain_stops_the_run() {
-    use sph_core::boundary::Slip;
-    let (params, particles, mut objects, rest) = common::dam_break_gate(common::lift_gate());
-    objects[2].boundary = BoundaryCondition::Mdbc(Slip::Vel0);
-    match GpuSimulation::with_context(common::context(), params, particles, objects, rest) {
-        Err(GpuError::Unsupported(m)) => assert!(m.contains("'gate' is an mDBC wall with a prescribed motion"), "{m}"),
-        Err(e) => panic!("wrong error: {e}"),
-        Ok(_) => panic!("a moving mDBC wall was accepted"),
-    }
+fn a_gate_leaving_the_domain_stops_the_run() {
     // The lift gate rises 0.2 m, past the domain's top (0.1 m above the tank): the run stops
     // naming a gate particle, as on the CPU.
     let (params, particles, objects, rest) = common::dam_break_gate(common::lift_gate());

@@ -217,3 +217,15 @@ fn moving_gates_match_the_cpu() {
         assert_parity_of(r);
     }
 }
+
+/// The same gates with mDBC (no-slip) on the tank and the gate: the gate's ghost vectors and
+/// normals turn with its pose, its wall velocity and acceleration are the motion's.
+#[test]
+fn moving_mdbc_gates_match_the_cpu() {
+    use sph_core::boundary::Slip;
+    for (name, motion) in [("lift", common::lift_gate()), ("swing", common::swing_gate())] {
+        let m = motion.clone();
+        let r = cpu_run_of(format!("2D mDBC no-slip, {name} gate"), Box::new(move || common::dam_break_gate_with(m.clone(), BoundaryCondition::Mdbc(Slip::NoSlip))));
+        assert_parity_of(r);
+    }
+}

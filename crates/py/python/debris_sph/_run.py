@@ -38,8 +38,8 @@ def run(
     """Run a case to its t_end and return its :class:`Result`.
 
     case: a :class:`Case` or the path of a case file.
-    backend: ``"cpu"``, or ``"gpu"`` (sph-gpu through Vulkan: DBC and mDBC walls, moving DBC
-        walls, floating DBC bodies; the same output file and checkpoints).
+    backend: ``"cpu"``, or ``"gpu"`` (sph-gpu through Vulkan: DBC and mDBC walls, fixed or
+        moving, floating bodies; the same output file and checkpoints).
     threads: worker threads (default: all cores).
     out: output folder (default ``out/<case name>``).
     progress: ``True`` for a tqdm bar when tqdm is installed, ``False`` for none, or a callable

@@ -42,7 +42,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation
     var tq = vec3<f32>(0.0);
     if (j < P.n) {
         let idc = idcode[j];
-        if (!is_removed(idc) && code_of(idc) == CODE_FLOAT) {
+        if (!is_removed(idc) && (code_of(idc) == CODE_FLOAT || code_of(idc) == CODE_FLOAT_MDBC)) {
             let id = idc & 0x0fffffffu;
             let slot = u32(rest_local[id].w);
             if (slot > 0u) {

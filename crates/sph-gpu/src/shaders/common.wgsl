@@ -67,6 +67,28 @@ struct Params {
 
 const WG: u32 = 256u;
 
+// The pose of a moving object (a prescribed motion or a floating body) at a stage's time, from
+// the host (motion.wgsl places the particles by it, mdbc.wgsl turns the ghost vectors with it).
+// Must match `MovingPose` in src/motion.rs.
+struct MovingPose {
+    // Rows of R.
+    rot0: vec4<f32>,
+    rot1: vec4<f32>,
+    rot2: vec4<f32>,
+    // The reference point p now, relative to the corner of cell `cell`, m.
+    rem: vec4<f32>,
+    cell: vec4<u32>,
+    // rad/s.
+    omega: vec4<f32>,
+    // Velocity of the translation, m/s.
+    vel: vec4<f32>,
+    // R(p − c): p's arm about the centre of rotation now, m.
+    arm_ref: vec4<f32>,
+    // Acceleration of the translation, m/s², and angular acceleration, rad/s².
+    acc: vec4<f32>,
+    alpha: vec4<f32>,
+}
+
 // Particle codes in the top 4 bits of `idcode` (the id in the low 28): boundary::code.
 const CODE_FLUID: u32 = 0u;
 const CODE_MDBC: u32 = 1u;
@@ -75,6 +97,8 @@ const CODE_OFF: u32 = 3u;
 // A floating body's particle (DBC): moved by the body dynamics (motion.wgsl), its fluid load
 // summed per body (body_loads.wgsl).
 const CODE_FLOAT: u32 = 4u;
+// A floating body's particle with mDBC density (mdbc.wgsl; never switched off).
+const CODE_FLOAT_MDBC: u32 = 5u;
 // Bit 31: removed (out of domain, density out of range, displacement); sorted into the bin
 // after the last cell and ignored by every pass.
 const REMOVED: u32 = 0x80000000u;

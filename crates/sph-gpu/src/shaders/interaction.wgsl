@@ -59,13 +59,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let ida = idcode[a];
     let code_a = code_of(ida);
-    if (is_removed(ida) || (code_a != CODE_FLUID && code_a != CODE_DBC && code_a != CODE_FLOAT)) {
+    if (is_removed(ida) || (code_a != CODE_FLUID && code_a != CODE_DBC && code_a != CODE_FLOAT && code_a != CODE_FLOAT_MDBC)) {
         ace[a] = vec4<f32>(0.0);
         visc[a] = 0.0;
         return;
     }
     let fluid = code_a == CODE_FLUID;
-    let floating = code_a == CODE_FLOAT;
+    let floating = code_a == CODE_FLOAT || code_a == CODE_FLOAT_MDBC;
     let pa = pos[a];
     let va = vel[a];
     let rho_a = pa.w;

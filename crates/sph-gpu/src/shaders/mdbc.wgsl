@@ -11,8 +11,11 @@
 // Σ m W / Σ V W; NoSlip / FreeSlip (v2) ρ_g first-order when Σ V W ≥ 0.1, |det A| ≥ 1e-3 and
 // dp²·‖A‖∞‖A⁻¹‖∞ ≤ 50, else max(ρ0, Shepard), then the hydrostatic correction from ghost to
 // particle through the Tait law, and the wall velocity 2v_wall − v_g (no-slip) or v_g with its
-// normal component mirrored (free-slip). A v2 particle whose ghost sees no fluid is switched
-// off (code OFF). The density is clamped to [ρ0, rho_max]. Walls are fixed here (v_wall = 0).
+// normal component mirrored (free-slip). A v2 wall particle whose ghost sees no fluid is switched
+// off (code OFF; a floating body's never is). The density is clamped to [ρ0, rho_max]. On a
+// moving object (a prescribed motion or a floating body) the ghost vector and the normal turn
+// with the object's pose at the stage's time, v_wall and a_wall are the rigid motion's at the
+// particle, and the hydrostatic correction uses g − a_wall; fixed walls have v_wall = a_wall = 0.
 
 struct Order {
     direct: u32,
@@ -32,6 +35,10 @@ struct Order {
 // normal into the fluid (xyz).
 @group(0) @binding(7) var<storage, read> wall: array<vec4<f32>>;
 @group(0) @binding(8) var<uniform> O: Order;
+// Per boundary id: the rest position relative to its moving object's reference point, and in w
+// the object's slot + 1 (0: fixed); the moving objects' poses at this stage's time (motion.wgsl).
+@group(0) @binding(9) var<storage, read> rest_local: array<vec4<f32>>;
+@group(0) @binding(10) var<storage, read> poses: array<MovingPose>;
 
 const DET_LIMIT: f32 = 1e-3;
 const COND_LIMIT: f32 = 50.0;
@@ -153,13 +160,31 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let idb = idcode[b];
     let code = code_of(idb);
-    if (is_removed(idb) || (code != CODE_MDBC && code != CODE_OFF)) {
+    let floating = code == CODE_FLOAT_MDBC;
+    if (is_removed(idb) || (code != CODE_MDBC && code != CODE_OFF && !floating)) {
         return;
     }
     let id = idb & 0x0fffffffu;
-    let gv = wall[2u * id];
-    let nrm = wall[2u * id + 1u].xyz;
-    let slip = u32(gv.w);
+    let gv0 = wall[2u * id];
+    var gvec = gv0.xyz;
+    var nrm = wall[2u * id + 1u].xyz;
+    let slip = u32(gv0.w);
+    var wall_v = vec3<f32>(0.0);
+    var wall_a = vec3<f32>(0.0);
+    if (id < arrayLength(&rest_local)) {
+        let rl = rest_local[id];
+        let mslot = u32(rl.w);
+        if (mslot > 0u) {
+            let q = poses[mslot - 1u];
+            let turn = mat3x3<f32>(q.rot0.xyz, q.rot1.xyz, q.rot2.xyz);
+            // The rows of R as the columns of `turn`: R·x = x·turn.
+            gvec = gvec * turn;
+            nrm = nrm * turn;
+            let r = q.arm_ref.xyz + rl.xyz * turn;
+            wall_v = q.vel.xyz + cross(q.omega.xyz, r);
+            wall_a = q.acc.xyz + cross(q.alpha.xyz, r) + cross(q.omega.xyz, cross(q.omega.xyz, r));
+        }
+    }
     let c = cell_coords(cell[b], P);
     // Fluid in the cells around b?
     var fluid_near = false;
@@ -175,12 +200,12 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let pb = pos[b];
     var rho = P.rho0;
-    var v = vec3<f32>(0.0);
+    var v = wall_v;
     var on = slip == 0u;
     let no_normal = nrm.x == 0.0 && nrm.y == 0.0 && nrm.z == 0.0;
     if (fluid_near) {
         // The ghost node, relative to the corner of its own cell.
-        let q = pb.xyz + gv.xyz;
+        let q = pb.xyz + gvec;
         let d = vec3<i32>(shift(q.x, c.x, P.dimx), shift(q.y, c.y, P.dimy), shift(q.z, c.z, P.dimz));
         let point = vec3<f32>(q.x - f32(d.x) * P.cs, q.y - f32(d.y) * P.cs, q.z - f32(d.z) * P.cs);
         let cg = vec3<u32>(vec3<i32>(c) + d);
@@ -275,7 +300,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             let det = sol.y;
             let cond = sol.z;
             let shepard = s[0] / vwsum;
-            let tp = -gv.xyz;
+            let tp = -gvec;
             on = true;
             if (slip == 0u) {
                 if (solved && abs(det) >= DET_LIMIT) {
@@ -288,15 +313,15 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 if (solved && vwsum >= SHEPARD_LIMIT && abs(det) >= DET_LIMIT && cond * P.dp * P.dp <= COND_LIMIT) {
                     rho_g = u[0];
                 }
-                let force_n = P.gx * nrm.x + P.gy * nrm.y + P.gz * nrm.z;
+                let force_n = (P.gx - wall_a.x) * nrm.x + (P.gy - wall_a.y) * nrm.y + (P.gz - wall_a.z) * nrm.z;
                 let dist_n = tp.x * nrm.x + tp.y * nrm.y + tp.z * nrm.z;
                 let p_b = pressure(rho_g, P) + P.rho0 * force_n * dist_n;
                 rho = density_of(p_b);
                 let vg = vec3<f32>(s[17], s[18], s[19]) / vwsum;
                 if (slip == 1u) {
-                    v = -vg;
+                    v = 2.0 * wall_v - vg;
                 } else {
-                    let dn = -(vg.x * nrm.x + vg.y * nrm.y + vg.z * nrm.z);
+                    let dn = dot(wall_v - vg, nrm);
                     v = vg + 2.0 * dn * nrm;
                 }
             }
@@ -305,6 +330,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     pos[b] = vec4<f32>(pb.xyz, rho);
     vel[b] = vec4<f32>(v, pressure(rho, P) * (1.0 / rho));
-    let new_code = select(CODE_OFF, CODE_MDBC, on);
+    var new_code = select(CODE_OFF, CODE_MDBC, on);
+    if (floating) {
+        new_code = CODE_FLOAT_MDBC;
+    }
     idcode[b] = (idb & 0x8fffffffu) | (new_code << 28u);
 }

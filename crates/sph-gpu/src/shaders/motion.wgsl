@@ -7,23 +7,6 @@
 // (f32, small), and the pose gives p's place now as a cell and the f32 remainder in it (from f64
 // on the host), so positions stay relative to a cell corner as everywhere else.
 
-// Must match `MovingPose` in src/motion.rs.
-struct MovingPose {
-    // Rows of R.
-    rot0: vec4<f32>,
-    rot1: vec4<f32>,
-    rot2: vec4<f32>,
-    // p now, relative to the corner of cell `cell`, m.
-    rem: vec4<f32>,
-    cell: vec4<u32>,
-    // rad/s.
-    omega: vec4<f32>,
-    // Velocity of the translation, m/s.
-    vel: vec4<f32>,
-    // R(p − c): p's arm about the centre of rotation now, m.
-    arm_ref: vec4<f32>,
-}
-
 @group(0) @binding(0) var<uniform> P: Params;
 @group(0) @binding(1) var<storage, read_write> b_pos: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read_write> b_vel: array<vec4<f32>>;

@@ -54,7 +54,12 @@ pub fn dam_break_with(dim: Dim, diffusion: DensityDiffusion, walls: BoundaryCond
 /// The 2D dam break with a DBC gate (object 2) 2 dp thick right in front of the column, moved by
 /// `motion`.
 pub fn dam_break_gate(motion: Motion) -> Scene {
-    dam_break_built(Dim::Two, DensityDiffusion::Molteni { delta: 0.1 }, BoundaryCondition::Dbc, Some(motion))
+    dam_break_gate_with(motion, BoundaryCondition::Dbc)
+}
+
+/// [`dam_break_gate`] with the tank's and the gate's boundary condition chosen.
+pub fn dam_break_gate_with(motion: Motion, walls: BoundaryCondition) -> Scene {
+    dam_break_built(Dim::Two, DensityDiffusion::Molteni { delta: 0.1 }, walls, Some(motion))
 }
 
 /// A lift gate: up by 0.2 m in 0.1 s along a cosine ramp.
