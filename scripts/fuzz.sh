@@ -4,8 +4,12 @@
 #   scripts/fuzz.sh [seconds]     (default 600)
 #   FUZZ_OVERFLOW_CHECKS=0 scripts/fuzz.sh   release build as in `cargo test --release` (default:
 #                                            debug assertions and overflow checks on, as in `cargo test`)
-# New inputs go to fuzz/corpus/parse_case (git-ignored); tests/fuzz-corpus and the shipped cases
-# are read-only seeds. A panic is kept in fuzz/artifacts/parse_case/ and fails the script.
+# New inputs go to fuzz/corpus/parse_case (git-ignored); the kept corpora (tests/fuzz-corpus,
+# tests/fuzz-corpus-libfuzzer, replayed by tests/fuzz_corpus.rs) and the shipped cases are
+# read-only seeds. To refresh the kept libFuzzer corpus after a run:
+#   cargo fuzz cmin -s none -a parse_case fuzz/corpus/parse_case
+#   rm -r tests/fuzz-corpus-libfuzzer && cp -r fuzz/corpus/parse_case tests/fuzz-corpus-libfuzzer
+# A panic is kept in fuzz/artifacts/parse_case/ and fails the script.
 set -euo pipefail
 
 secs="${1:-600}"
@@ -29,7 +33,7 @@ log=fuzz/artifacts/parse_case.log
 build=-a
 if [[ "${FUZZ_OVERFLOW_CHECKS:-1}" == 0 ]]; then build=-O; fi
 set +e
-cargo fuzz run -s none "$build" parse_case "$corpus" "$seeds" tests/fuzz-corpus -- \
+cargo fuzz run -s none "$build" parse_case "$corpus" "$seeds" tests/fuzz-corpus tests/fuzz-corpus-libfuzzer -- \
     -max_total_time="$secs" -timeout=1 -rss_limit_mb=2048 -print_final_stats=1 2>&1 |
     tee "$log" | grep --line-buffered -v -E '^#[0-9]+\s+(NEW|REDUCE)|^\s+NEW_FUNC'
 rc="${PIPESTATUS[0]}"
