@@ -496,6 +496,11 @@ impl GpuSimulation {
         self.ctx.queue.submit([enc.finish()]);
         let bytes = self.ctx.map_read(&bodies.readback)?;
         let w: &[u32] = bytemuck::cast_slice(&bytes[..32]);
+        if w[4] > 0 {
+            // A non-finite particle state (or a crushed DBC particle) in this stage: that is the
+            // error, not what its loads would do to the bodies.
+            return Err(self.error_at(u32::MAX - w[5], self.stats.steps));
+        }
         let dt = f32::from_bits(w[3]) as f64;
         if !(dt.is_finite() && dt > 0.0) {
             let f = |k: usize| f32::from_bits(w[k]) as f64;
