@@ -218,14 +218,23 @@ fn moving_gates_match_the_cpu() {
     }
 }
 
-/// The same gates with mDBC (no-slip) on the tank and the gate: the gate's ghost vectors and
-/// normals turn with its pose, its wall velocity and acceleration are the motion's.
+/// The same gates with mDBC on the tank and the gate, and a piston pushing the column at 0.3 m/s
+/// from the start: the gate's ghost vectors and normals turn with its pose, its wall velocity and
+/// acceleration are the motion's. The piston's velocity, normal to its face, is what the fluid sees
+/// through the no-slip and free-slip wall velocity (2v_wall − v_g, the mirrored normal part): a
+/// v_wall left at 0 fails this check (the gates' slow start does not show it within 200 steps).
 #[test]
 fn moving_mdbc_gates_match_the_cpu() {
     use sph_core::boundary::Slip;
-    for (name, motion) in [("lift", common::lift_gate()), ("swing", common::swing_gate())] {
+    let cases = [
+        ("lift", common::lift_gate(), Slip::NoSlip),
+        ("swing", common::swing_gate(), Slip::NoSlip),
+        ("piston", common::piston_gate(), Slip::NoSlip),
+        ("piston", common::piston_gate(), Slip::FreeSlip),
+    ];
+    for (name, motion, slip) in cases {
         let m = motion.clone();
-        let r = cpu_run_of(format!("2D mDBC no-slip, {name} gate"), Box::new(move || common::dam_break_gate_with(m.clone(), BoundaryCondition::Mdbc(Slip::NoSlip))));
+        let r = cpu_run_of(format!("2D mDBC {slip:?}, {name} gate"), Box::new(move || common::dam_break_gate_with(m.clone(), BoundaryCondition::Mdbc(slip))));
         assert_parity_of(r);
     }
 }

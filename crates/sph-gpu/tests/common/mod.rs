@@ -70,6 +70,14 @@ pub fn lift_gate() -> Motion {
 }
 
 /// A swing gate hinged at its top edge (x = 0.11 m, z = 0.25 m): 90° in 0.2 s, opening downstream.
+/// A piston: the gate pushed into the column at 0.3 m/s from the start (the wall's velocity
+/// normal to its face, which mDBC shows the fluid).
+pub fn piston_gate() -> Motion {
+    let t: Vec<f64> = (0..=100).map(|k| k as f64 * 1e-3).collect();
+    let d: Vec<f64> = t.iter().map(|&t| 0.3 * t).collect();
+    Motion::Translation { direction: [-1.0, 0.0, 0.0], displacement: TimeSeries::new(t, d).unwrap() }
+}
+
 pub fn swing_gate() -> Motion {
     let t: Vec<f64> = (0..=200).map(|k| k as f64 * 1e-3).collect();
     let a: Vec<f64> = t.iter().map(|&t| -std::f64::consts::FRAC_PI_2 * (0.5 - 0.5 * (std::f64::consts::PI * t / 0.2).cos())).collect();
@@ -114,7 +122,10 @@ fn dam_break_built(dim: Dim, diffusion: DensityDiffusion, walls: BoundaryConditi
         .fluid("column", lat.voxel_box([0.0; 3], column), [0.0; 3])
         .wall("tank", lat.voxel_box([0.0; 3], tank), faces, 2, walls);
     if let Some(m) = gate {
-        scene.obstacle("gate", lat.voxel_box([column[0], 0.0, 0.0], [column[0] + 2.0 * dp, 0.0, 0.25]), &[], None, walls).with_motion(m);
+        // Filled; the faces give the mDBC normals (a face-less obstacle has none, and v2 mDBC
+        // switches such particles off).
+        let gate_faces = [Face::Left, Face::Right, Face::Top];
+        scene.obstacle("gate", lat.voxel_box([column[0], 0.0, 0.0], [column[0] + 2.0 * dp, 0.0, 0.25]), &gate_faces, None, walls).with_motion(m);
     }
     let eos = Tait::new(params.rho0, params.c0, params.gamma);
     let sc = scene.build(params.rho0, Some(Hydrostatic { eos, g: 9.81, reach: 2.0 * params.h }));
