@@ -3,7 +3,7 @@
 //! flush, its peaks — the impact force as Stolle et al. (2018) define it, F_x = m·max|a_x|, and
 //! the largest contact force from each partner.
 
-use super::hdf5_file::{append, resizable, set_f64, set_str};
+use super::hdf5_file::{append, resizable, resize_rows, set_f64, set_str};
 use coupling::{RigidBodies, BodySample};
 use hdf5::{Dataset, File, Group};
 use sph_core::Simulation;
@@ -76,7 +76,6 @@ impl BodySets {
         let Some(w) = world(sim) else { return Ok(BodySets { sets: Vec::new() }) };
         let g = file.group("bodies")?;
         let r = w.records();
-        let cut = |ds: &Dataset, n: usize, width: usize| if width == 1 { ds.resize(n) } else { ds.resize((n, width)) };
         let mut sets = Vec::new();
         for k in 0..r.body_count() {
             let group = g.group(r.body_name(k))?;
@@ -84,7 +83,7 @@ impl BodySets {
             let mut columns = Vec::new();
             for (name, width, _, _) in COLUMNS {
                 let ds = group.dataset(name)?;
-                cut(&ds, written, width)?;
+                resize_rows(&ds, written, width)?;
                 columns.push(ds);
             }
             let cg = group.group("contact_force")?;
@@ -92,7 +91,7 @@ impl BodySets {
             for (o, info) in sim.objects().iter().enumerate() {
                 if info.kind.is_solid() && info.name != r.body_name(k) {
                     let ds = cg.dataset(&info.name)?;
-                    cut(&ds, written, 3)?;
+                    resize_rows(&ds, written, 3)?;
                     contact.push((o, ds));
                 }
             }

@@ -140,16 +140,15 @@ impl RunWriter {
 
     #[allow(clippy::type_complexity)]
     fn truncate(file: &File, built: &BuiltCase, rows: usize, snapshots: usize, removed: usize) -> hdf5::Result<(Dataset, Vec<GaugeSeries>, RemovedSets, Vec<SnapshotEntry>)> {
-        let cut = |ds: &Dataset, n: usize, width: usize| if width == 1 { ds.resize(n) } else { ds.resize((n, width)) };
-        let time = file.dataset("gauges/time")?;
-        cut(&time, rows, 1)?;
+            let time = file.dataset("gauges/time")?;
+        resize_rows(&time, rows, 1)?;
         let mut series = Vec::new();
         for def in &built.gauges {
             let grp = file.group(&format!("gauges/{}/{}", gauge_group(&def.kind), def.name))?;
             let mut datasets = Vec::new();
             for (name, width, _) in columns(&def.kind) {
                 let ds = grp.dataset(name)?;
-                cut(&ds, rows, *width)?;
+                resize_rows(&ds, rows, *width)?;
                 datasets.push((ds, *width));
             }
             let width = datasets.iter().map(|d| d.1).sum();
@@ -158,7 +157,7 @@ impl RunWriter {
         let rm = file.group("run/removed")?;
         let open = |name: &str, width: usize| -> hdf5::Result<Dataset> {
             let ds = rm.dataset(name)?;
-            cut(&ds, removed, width)?;
+            resize_rows(&ds, removed, width)?;
             Ok(ds)
         };
         let removed_sets = RemovedSets {
@@ -499,16 +498,24 @@ pub(super) fn resizable_typed<T: hdf5::H5Type>(g: &Group, name: &str, width: usi
     }
 }
 
+/// Resize a row-appended dataset (`resizable`) to `n` rows of `width`.
+pub(super) fn resize_rows(ds: &Dataset, n: usize, width: usize) -> hdf5::Result<()> {
+    if width == 1 {
+        ds.resize(n)
+    } else {
+        ds.resize((n, width))
+    }
+}
+
 pub(super) fn append(ds: &Dataset, from: usize, to: usize, width: usize, data: &[f64]) -> hdf5::Result<()> {
     append_typed(ds, from, to, width, data)
 }
 
 pub(super) fn append_typed<T: hdf5::H5Type>(ds: &Dataset, from: usize, to: usize, width: usize, data: &[T]) -> hdf5::Result<()> {
+    resize_rows(ds, to, width)?;
     if width == 1 {
-        ds.resize(to)?;
         ds.write_slice(ArrayView1::from(data), from..to)
     } else {
-        ds.resize((to, width))?;
         ds.write_slice(ArrayView2::from_shape((to - from, width), data).unwrap(), (from..to, ..))
     }
 }
