@@ -22,7 +22,7 @@ use crate::neighbours::CellGrid;
 use crate::params::{DensityDiffusion, Params};
 use crate::boundary::{code, BoundaryCondition};
 use crate::particles::{ParticleKind, Particles};
-use crate::pair_buffer::{Neighbours, Pad, PairPass, L};
+use crate::pair_buffer::{scan, Neighbours, Pad, PairPass, L};
 use crate::simd::{self, SimdLevel};
 use crate::soa::Soa3;
 use crate::terms::density_diffusion::{fourtakas_pair, molteni_pair, Hydrostatic};
@@ -207,7 +207,7 @@ fn run<const DDT: u8>(level: SimdLevel, c: &PairConstants, inp: &InteractionInpu
                 SimdLevel::Avx512 => unsafe { chunk_avx512::<DDT>(c, inp, o) },
                 #[cfg(target_arch = "x86_64")]
                 SimdLevel::Avx2 => unsafe { chunk_avx2::<DDT>(c, inp, o) },
-                _ => chunk_generic::<DDT, false>(c, inp, o),
+                _ => chunk_generic::<DDT, { scan::SCALAR }>(c, inp, o),
             }
         });
 }
@@ -225,27 +225,27 @@ struct ChunkOut<'a> {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,popcnt")]
 unsafe fn chunk_avx512<const DDT: u8>(c: &PairConstants, inp: &InteractionInput, o: ChunkOut) {
-    chunk_generic::<DDT, true>(c, inp, o)
+    chunk_generic::<DDT, { scan::AVX512 }>(c, inp, o)
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
+#[target_feature(enable = "avx2,fma,popcnt")]
 unsafe fn chunk_avx2<const DDT: u8>(c: &PairConstants, inp: &InteractionInput, o: ChunkOut) {
-    chunk_generic::<DDT, false>(c, inp, o)
+    chunk_generic::<DDT, { scan::AVX2 }>(c, inp, o)
 }
 
 #[inline(always)]
-fn chunk_generic<const DDT: u8, const AVX512: bool>(c: &PairConstants, inp: &InteractionInput, o: ChunkOut) {
+fn chunk_generic<const DDT: u8, const SCAN: u8>(c: &PairConstants, inp: &InteractionInput, o: ChunkOut) {
     let mut nb = Neighbours::new();
     for k in 0..o.ax.len() {
         let a = o.base + k;
         let wc = inp.fields.wall_code[a];
         let s = if wc == code::FLUID {
-            fluid_particle::<DDT, AVX512>(c, inp, a, &mut nb)
+            fluid_particle::<DDT, SCAN>(c, inp, a, &mut nb)
         } else if wc == code::DBC {
-            boundary_particle::<AVX512>(c, inp, a, &mut nb)
+            boundary_particle::<SCAN>(c, inp, a, &mut nb)
         } else if wc == code::FLOAT_DBC || wc == code::FLOAT_MDBC {
-            floating_particle::<AVX512>(c, inp, a, &mut nb)
+            floating_particle::<SCAN>(c, inp, a, &mut nb)
         } else {
             // mDBC wall particles take their density from the mDBC pass, not by continuity.
             Sums::default()
@@ -361,7 +361,7 @@ impl<const DDT: u8> PairPass for FluidPass<'_, '_, DDT> {
 
 /// A fluid particle against all its neighbours.
 #[inline(always)]
-fn fluid_particle<const DDT: u8, const AVX512: bool>(c: &PairConstants, inp: &InteractionInput, a: usize, nb: &mut Neighbours) -> Sums {
+fn fluid_particle<const DDT: u8, const SCAN: u8>(c: &PairConstants, inp: &InteractionInput, a: usize, nb: &mut Neighbours) -> Sums {
     let fl = inp.fields;
     let mut pass = FluidPass::<DDT> {
         c,
@@ -372,7 +372,7 @@ fn fluid_particle<const DDT: u8, const AVX512: bool>(c: &PairConstants, inp: &In
         inv_ra: fl.inv_rho[a],
         s: Lanes::zero(),
     };
-    nb.gather::<_, AVX512>(inp.grid, inp.grid.posc.get(a), inp.grid.cell[a], c.kernel.support2, Pad { index: a as u32, r: 0.0 }, &mut pass);
+    nb.gather::<_, SCAN>(inp.grid, inp.grid.posc.get(a), inp.grid.cell[a], c.kernel.support2, Pad { index: a as u32, r: 0.0 }, &mut pass);
     let s = &pass.s;
     let near_dbc = lane_max(&s.bound) > 0.0;
     let diffusion = if near_dbc { 0.0 } else { c.ddt_coef * lane_sum(&s.ddt) };
@@ -481,7 +481,7 @@ impl PairPass for FloatingPass<'_, '_> {
 
 /// A floating-body particle against its fluid neighbours.
 #[inline(always)]
-fn floating_particle<const AVX512: bool>(c: &PairConstants, inp: &InteractionInput, a: usize, nb: &mut Neighbours) -> Sums {
+fn floating_particle<const SCAN: u8>(c: &PairConstants, inp: &InteractionInput, a: usize, nb: &mut Neighbours) -> Sums {
     let fl = inp.fields;
     let mut pass = FloatingPass {
         c,
@@ -492,7 +492,7 @@ fn floating_particle<const AVX512: bool>(c: &PairConstants, inp: &InteractionInp
         inv_ra: fl.inv_rho[a],
         s: Lanes::zero(),
     };
-    nb.gather::<_, AVX512>(inp.grid, inp.grid.posc.get(a), inp.grid.cell[a], c.kernel.support2, Pad { index: a as u32, r: 0.0 }, &mut pass);
+    nb.gather::<_, SCAN>(inp.grid, inp.grid.posc.get(a), inp.grid.cell[a], c.kernel.support2, Pad { index: a as u32, r: 0.0 }, &mut pass);
     let s = &pass.s;
     Sums {
         ace: [lane_sum(&s.ax), lane_sum(&s.ay), lane_sum(&s.az)],
@@ -503,8 +503,8 @@ fn floating_particle<const AVX512: bool>(c: &PairConstants, inp: &InteractionInp
 
 /// A DBC boundary particle: continuity from its fluid neighbours.
 #[inline(always)]
-fn boundary_particle<const AVX512: bool>(c: &PairConstants, inp: &InteractionInput, a: usize, nb: &mut Neighbours) -> Sums {
+fn boundary_particle<const SCAN: u8>(c: &PairConstants, inp: &InteractionInput, a: usize, nb: &mut Neighbours) -> Sums {
     let mut pass = BoundaryPass { c, inp, va: inp.vel.get(a), s: Lanes::zero() };
-    nb.gather::<_, AVX512>(inp.grid, inp.grid.posc.get(a), inp.grid.cell[a], c.kernel.support2, Pad { index: a as u32, r: 0.0 }, &mut pass);
+    nb.gather::<_, SCAN>(inp.grid, inp.grid.posc.get(a), inp.grid.cell[a], c.kernel.support2, Pad { index: a as u32, r: 0.0 }, &mut pass);
     Sums { ace: [0.0; 3], arc: inp.rho[a] * lane_sum(&pass.s.cont), visc_dt: lane_max(&pass.s.visc) }
 }

@@ -1,6 +1,7 @@
 //! The buffer of a point's neighbours within 2h — index and distance vector r = x_point − x_b —
 //! filled by a branch-free scan of the neighbour cells (16 candidates at a time with AVX-512
-//! compress instructions), then handed to a pair pass that runs over it in L independent lanes.
+//! compress instructions, 8 at a time with AVX2 left-packing permutes, one at a time otherwise),
+//! then handed to a pair pass that runs over it in L independent lanes.
 //! Used by the interaction pass (the point is a particle) and by mDBC (the point is a ghost node).
 
 use crate::neighbours::CellGrid;
@@ -11,6 +12,17 @@ pub(crate) const L: usize = 16;
 pub(crate) const CAP: usize = 512;
 /// The largest `GridShape::reach` the scan supports (the solver's cells of h need 2).
 pub(crate) const MAX_REACH: usize = 3;
+
+/// Which candidate scan [`Neighbours::gather`] compiles in: the `SCAN` const parameter of the
+/// pair passes, set by the function that enables the matching instruction set. The scalar and
+/// AVX2 scans keep the same neighbours in the same order with the same bits; AVX-512 computes
+/// r² with FMA, so it may differ from them for a candidate at 2h to the last bit (where every
+/// kernel term is below 1e-20 of its peak).
+pub(crate) mod scan {
+    pub const SCALAR: u8 = 0;
+    pub const AVX2: u8 = 1;
+    pub const AVX512: u8 = 2;
+}
 
 /// What fills the buffer past the last neighbour, up to a multiple of L: an index to read (any
 /// particle of the stage) and a distance |r| for which every pair term vanishes (0 for a
@@ -46,8 +58,8 @@ impl Neighbours {
     /// corner of cell `cell`: keep the candidates within 2h (and, for `P::FLUID_ONLY`, fluid);
     /// hand the buffer to `pass` whenever it is nearly full and once at the end, padded to a
     /// multiple of L with `pad` (entries whose every pair term is exactly 0). No closures:
-    /// everything here inlines into the vectorised caller. `AVX512` selects the 16-wide
-    /// compress-store scan.
+    /// everything here inlines into the vectorised caller. `SCAN` selects the candidate scan
+    /// (see [`scan`]).
     ///
     /// The candidates are read row by row (cells along x at fixed y, z: contiguous in memory),
     /// each row trimmed to the cells that the sphere of radius 2h around the point reaches, and
@@ -55,7 +67,7 @@ impl Neighbours {
     /// runs of consecutive cells that hold no boundary particle.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub fn gather<P: PairPass, const AVX512: bool>(
+    pub fn gather<P: PairPass, const SCAN: u8>(
         &mut self,
         g: &CellGrid,
         point: [f32; 3],
@@ -121,13 +133,13 @@ impl Neighbours {
                             k += 1;
                             end = g.cell_start[2 * k + 1] as usize;
                         }
-                        self.scan_range::<P, AVX512>(g, px, py, pz, start, end, base, o, cs, support2, pad, pass);
+                        self.scan_range::<P, SCAN>(g, px, py, pz, start, end, base, o, cs, support2, pad, pass);
                         k += 1;
                     }
                 } else {
                     let start = g.cell_start[2 * first] as usize;
                     let end = g.cell_start[2 * last + 2] as usize;
-                    self.scan_range::<P, AVX512>(g, px, py, pz, start, end, base, o, cs, support2, pad, pass);
+                    self.scan_range::<P, SCAN>(g, px, py, pz, start, end, base, o, cs, support2, pad, pass);
                 }
             }
         }
@@ -138,7 +150,7 @@ impl Neighbours {
     /// Scan the candidates `start..end`, all in one row of cells whose cell at dx = 0 is `base`.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn scan_range<P: PairPass, const AVX512: bool>(
+    fn scan_range<P: PairPass, const SCAN: u8>(
         &mut self,
         g: &CellGrid,
         px: &[f32],
@@ -163,10 +175,18 @@ impl Neighbours {
             }
             let count = (end - b).min(L);
             #[cfg(target_arch = "x86_64")]
-            if AVX512 {
-                // SAFETY: only instantiated with AVX512 = true from functions compiled for
+            if SCAN == scan::AVX512 {
+                // SAFETY: only instantiated with SCAN = AVX512 from functions compiled for
                 // and dispatched to CPUs with AVX-512; b + count ≤ the particle count.
                 unsafe { self.scan_avx512(px, py, pz, cells, b, count, base, o, cs, support2) };
+                b += count;
+                continue;
+            }
+            #[cfg(target_arch = "x86_64")]
+            if SCAN == scan::AVX2 {
+                // SAFETY: only instantiated with SCAN = AVX2 from functions compiled for and
+                // dispatched to CPUs with AVX2 and POPCNT; b + count ≤ the particle count.
+                unsafe { self.scan_avx2(px, py, pz, cells, b, count, base, o, cs, support2) };
                 b += count;
                 continue;
             }
@@ -252,6 +272,80 @@ impl Neighbours {
         self.n = n + keep.count_ones() as usize;
     }
 
+    /// [`Neighbours::scan_scalar`] 8 candidates at a time (two halves of the ≤ 16): loads
+    /// (masked for a partial half), the same arithmetic in the same order (no FMA, so the same
+    /// bits), a compare whose sign mask picks a row of [`PACK8`], and one permute per stream that
+    /// moves the kept lanes to the front, in order, before a whole-vector store. A full batch
+    /// computes both halves before storing either, so that their work overlaps.
+    #[cfg(target_arch = "x86_64")]
+    #[allow(clippy::too_many_arguments)]
+    #[target_feature(enable = "avx2,fma,popcnt")]
+    #[inline]
+    unsafe fn scan_avx2(
+        &mut self,
+        px: &[f32],
+        py: &[f32],
+        pz: &[f32],
+        cells: &[u32],
+        b: usize,
+        count: usize,
+        base: u32,
+        o: [f32; 3],
+        cs: f32,
+        support2: f32,
+    ) {
+        use std::arch::x86_64::*;
+        debug_assert!(b + count <= px.len() && count <= L && self.n + L <= CAP + L);
+        let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let v = Avx2Row {
+            o: [_mm256_set1_ps(o[0]), _mm256_set1_ps(o[1]), _mm256_set1_ps(o[2])],
+            cs: _mm256_set1_ps(cs),
+            base: _mm256_set1_epi32(base as i32),
+            support2: _mm256_set1_ps(support2),
+        };
+        let (px, py, pz, pc) = (px.as_ptr(), py.as_ptr(), pz.as_ptr(), cells.as_ptr() as *const i32);
+        if count == L {
+            let lo = v.half(_mm256_loadu_ps(px.add(b)), _mm256_loadu_ps(py.add(b)), _mm256_loadu_ps(pz.add(b)), _mm256_loadu_si256(pc.add(b) as *const __m256i), 0xff);
+            let q = b + 8;
+            let hi = v.half(_mm256_loadu_ps(px.add(q)), _mm256_loadu_ps(py.add(q)), _mm256_loadu_ps(pz.add(q)), _mm256_loadu_si256(pc.add(q) as *const __m256i), 0xff);
+            self.push_avx2(lo, b, lanes);
+            self.push_avx2(hi, q, lanes);
+            return;
+        }
+        let mut done = 0;
+        while done < count {
+            let m = (count - done).min(8);
+            let q = b + done;
+            let live = _mm256_cmpgt_epi32(_mm256_set1_epi32(m as i32), lanes);
+            let half = v.half(
+                _mm256_maskload_ps(px.add(q), live),
+                _mm256_maskload_ps(py.add(q), live),
+                _mm256_maskload_ps(pz.add(q), live),
+                _mm256_maskload_epi32(pc.add(q), live),
+                (1u32 << m) - 1,
+            );
+            self.push_avx2(half, q, lanes);
+            done += 8;
+        }
+    }
+
+    /// Store the kept lanes of one half of the AVX2 scan (candidates q..q + 8) at the end of the
+    /// buffer; the lanes past the kept ones are scratch, overwritten next time.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma,popcnt")]
+    #[inline]
+    unsafe fn push_avx2(&mut self, h: Avx2Half, q: usize, lanes: std::arch::x86_64::__m256i) {
+        use std::arch::x86_64::*;
+        let perm = _mm256_loadu_si256(PACK8[h.keep as usize].as_ptr() as *const __m256i);
+        let n = self.n;
+        let ids = _mm256_add_epi32(_mm256_set1_epi32(q as i32), lanes);
+        _mm256_storeu_si256(self.idx.as_mut_ptr().add(n) as *mut __m256i, _mm256_permutevar8x32_epi32(ids, perm));
+        _mm256_storeu_ps(self.rx.as_mut_ptr().add(n), _mm256_permutevar8x32_ps(h.r[0], perm));
+        _mm256_storeu_ps(self.ry.as_mut_ptr().add(n), _mm256_permutevar8x32_ps(h.r[1], perm));
+        _mm256_storeu_ps(self.rz.as_mut_ptr().add(n), _mm256_permutevar8x32_ps(h.r[2], perm));
+        self.n = n + h.keep.count_ones() as usize;
+    }
+
     #[inline(always)]
     fn pad(&mut self, pad: Pad) {
         let end = self.n.div_ceil(L) * L;
@@ -270,6 +364,64 @@ impl Neighbours {
     }
 }
 
+/// The per-row constants of the AVX2 scan, broadcast.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+struct Avx2Row {
+    o: [std::arch::x86_64::__m256; 3],
+    cs: std::arch::x86_64::__m256,
+    base: std::arch::x86_64::__m256i,
+    support2: std::arch::x86_64::__m256,
+}
+
+/// Eight candidates' r_ab and which of them to keep (bit j for lane j).
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+struct Avx2Half {
+    r: [std::arch::x86_64::__m256; 3],
+    keep: u32,
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Avx2Row {
+    /// r = (o + (base − cell)·cs − x, o_y − y, o_z − z) and r² < (2h)², for the lanes in `live`:
+    /// the arithmetic of [`Neighbours::scan_scalar`], operation for operation.
+    #[target_feature(enable = "avx2,fma,popcnt")]
+    #[inline]
+    unsafe fn half(&self, x: std::arch::x86_64::__m256, y: std::arch::x86_64::__m256, z: std::arch::x86_64::__m256, cell: std::arch::x86_64::__m256i, live: u32) -> Avx2Half {
+        use std::arch::x86_64::*;
+        let dcell = _mm256_cvtepi32_ps(_mm256_sub_epi32(self.base, cell));
+        let rx = _mm256_sub_ps(_mm256_add_ps(self.o[0], _mm256_mul_ps(dcell, self.cs)), x);
+        let ry = _mm256_sub_ps(self.o[1], y);
+        let rz = _mm256_sub_ps(self.o[2], z);
+        let r2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(rx, rx), _mm256_mul_ps(ry, ry)), _mm256_mul_ps(rz, rz));
+        let inside = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(r2, self.support2)) as u32;
+        Avx2Half { r: [rx, ry, rz], keep: inside & live }
+    }
+}
+
+/// For each 8-bit keep mask, the source lane of each output lane that puts the kept lanes first,
+/// in their order (the rest 0): the left-packing table of the AVX2 scan, 8 KiB.
+#[cfg(target_arch = "x86_64")]
+static PACK8: [[u32; 8]; 256] = pack8();
+
+#[cfg(target_arch = "x86_64")]
+const fn pack8() -> [[u32; 8]; 256] {
+    let mut t = [[0u32; 8]; 256];
+    let mut mask = 0;
+    while mask < 256 {
+        let (mut k, mut lane) = (0, 0);
+        while lane < 8 {
+            if (mask >> lane) & 1 == 1 {
+                t[mask][k] = lane as u32;
+                k += 1;
+            }
+            lane += 1;
+        }
+        mask += 1;
+    }
+    t
+}
 
 #[cfg(test)]
 mod tests {
@@ -284,6 +436,8 @@ mod tests {
 
     struct Collect<const FLUID: bool> {
         found: BTreeMap<u32, [f32; 3]>,
+        /// Every kept entry in buffer order, as bits: scans that must agree bit for bit compare these.
+        order: Vec<(u32, [u32; 3])>,
         pad: u32,
     }
 
@@ -295,6 +449,7 @@ mod tests {
                     continue;
                 }
                 assert!(self.found.insert(nb.idx[k], [nb.rx[k], nb.ry[k], nb.rz[k]]).is_none(), "{} kept twice", nb.idx[k]);
+                self.order.push((nb.idx[k], [nb.rx[k].to_bits(), nb.ry[k].to_bits(), nb.rz[k].to_bits()]));
             }
         }
     }
@@ -306,12 +461,14 @@ mod tests {
         (*state >> 11) as f64 / (1u64 << 53) as f64
     }
 
-    fn run<const FLUID: bool, const AVX512: bool>(g: &CellGrid, pos: &Soa3<f64>, kind: &[ParticleKind], support: f64) -> usize {
+    /// The pairs checked against brute force, and every kept entry in buffer order.
+    fn run<const FLUID: bool, const SCAN: u8>(g: &CellGrid, pos: &Soa3<f64>, kind: &[ParticleKind], support: f64) -> (usize, Vec<(u32, [u32; 3])>) {
         let mut nb = Neighbours::new();
         let mut checked = 0;
+        let mut order = Vec::new();
         for a in (0..pos.len()).step_by(5) {
-            let mut pass = Collect::<FLUID> { found: BTreeMap::new(), pad: a as u32 };
-            nb.gather::<_, AVX512>(g, g.posc.get(a), g.cell[a], (support * support) as f32, Pad { index: a as u32, r: 0.0 }, &mut pass);
+            let mut pass = Collect::<FLUID> { found: BTreeMap::new(), order: Vec::new(), pad: a as u32 };
+            nb.gather::<_, SCAN>(g, g.posc.get(a), g.cell[a], (support * support) as f32, Pad { index: a as u32, r: 0.0 }, &mut pass);
             let x = pos.get(a);
             for b in 0..pos.len() {
                 let y = pos.get(b);
@@ -329,8 +486,9 @@ mod tests {
                     None => assert!(!wanted || d > support * (1.0 - 1e-6), "{b} missed for {a} at {d} m (support {support})"),
                 }
             }
+            order.append(&mut pass.order);
         }
-        checked
+        (checked, order)
     }
 
     fn check(dim: Dim, cells_per_support: f64) {
@@ -365,15 +523,28 @@ mod tests {
             sorted.push(pos.get(i as usize));
         }
         g.finish(&sorted);
-        let n0 = run::<false, false>(&g, &sorted, &sorted_kind, support);
-        let n1 = run::<true, false>(&g, &sorted, &sorted_kind, support);
+        let all = run::<false, { scan::SCALAR }>(&g, &sorted, &sorted_kind, support);
+        let fluid = run::<true, { scan::SCALAR }>(&g, &sorted, &sorted_kind, support);
+        let (n0, n1) = (all.0, fluid.0);
         assert!(n0 > 5000 && n1 > 2000, "too few pairs checked: {n0}, {n1}");
+        #[cfg(target_arch = "x86_64")]
+        if simd::level() >= SimdLevel::Avx2 {
+            // SAFETY: the CPU has AVX2 and POPCNT (detected).
+            #[target_feature(enable = "avx2,fma,popcnt")]
+            unsafe fn both(g: &CellGrid, s: &Soa3<f64>, k: &[ParticleKind], support: f64) -> [(usize, Vec<(u32, [u32; 3])>); 2] {
+                [run::<false, { scan::AVX2 }>(g, s, k, support), run::<true, { scan::AVX2 }>(g, s, k, support)]
+            }
+            let [a2, f2] = unsafe { both(&g, &sorted, &sorted_kind, support) };
+            // The same neighbours, in the same order, with the same bits.
+            assert!(a2 == all, "AVX2 scan differs from the scalar scan (all particles)");
+            assert!(f2 == fluid, "AVX2 scan differs from the scalar scan (fluid only)");
+        }
         #[cfg(target_arch = "x86_64")]
         if simd::level() == SimdLevel::Avx512 {
             // SAFETY: the CPU has AVX-512 (detected).
             #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,popcnt")]
             unsafe fn both(g: &CellGrid, s: &Soa3<f64>, k: &[ParticleKind], support: f64) -> (usize, usize) {
-                (run::<false, true>(g, s, k, support), run::<true, true>(g, s, k, support))
+                (run::<false, { scan::AVX512 }>(g, s, k, support).0, run::<true, { scan::AVX512 }>(g, s, k, support).0)
             }
             assert_eq!(unsafe { both(&g, &sorted, &sorted_kind, support) }, (n0, n1));
         }

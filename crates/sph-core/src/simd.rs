@@ -36,7 +36,7 @@ fn detect() -> SimdLevel {
         && is_x86_feature_detected!("popcnt")
     {
         SimdLevel::Avx512
-    } else if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+    } else if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") && is_x86_feature_detected!("popcnt") {
         SimdLevel::Avx2
     } else {
         SimdLevel::Baseline

@@ -36,7 +36,7 @@ use super::{BoundaryCondition, RestFrame, Slip};
 use crate::eos::Tait;
 use crate::kernel::Wendland;
 use crate::neighbours::CellGrid;
-use crate::pair_buffer::{Neighbours, Pad, PairPass, L};
+use crate::pair_buffer::{scan, Neighbours, Pad, PairPass, L};
 use crate::params::{Dim, Params};
 use crate::particles::Particles;
 use crate::simd::SimdLevel;
@@ -155,7 +155,9 @@ pub fn compute(level: SimdLevel, c: &MdbcConstants, inp: &MdbcInput, out: &mut M
                     // SAFETY: `level` only names instruction sets detected on this CPU.
                     #[cfg(target_arch = "x86_64")]
                     SimdLevel::Avx512 => unsafe { ghost_sums_avx512(c, inp, b, &mut nb) },
-                    _ => ghost_sums::<false>(c, inp, b, &mut nb),
+                    #[cfg(target_arch = "x86_64")]
+                    SimdLevel::Avx2 => unsafe { ghost_sums_avx2(c, inp, b, &mut nb) },
+                    _ => ghost_sums::<{ scan::SCALAR }>(c, inp, b, &mut nb),
                 };
                 let r = resolve(c, slip, &sums);
                 rho[k] = r.rho.clamp(c.rho_range.0, c.rho_range.1);
@@ -260,12 +262,18 @@ impl PairPass for GhostPass<'_, '_> {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,popcnt")]
 unsafe fn ghost_sums_avx512(c: &MdbcConstants, inp: &MdbcInput, b: usize, nb: &mut Neighbours) -> GhostSums {
-    ghost_sums::<true>(c, inp, b, nb)
+    ghost_sums::<{ scan::AVX512 }>(c, inp, b, nb)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,popcnt")]
+unsafe fn ghost_sums_avx2(c: &MdbcConstants, inp: &MdbcInput, b: usize, nb: &mut Neighbours) -> GhostSums {
+    ghost_sums::<{ scan::AVX2 }>(c, inp, b, nb)
 }
 
 /// Locate the ghost node of boundary particle `b` and sum over the fluid around it.
 #[inline(always)]
-fn ghost_sums<const AVX512: bool>(c: &MdbcConstants, inp: &MdbcInput, b: usize, nb: &mut Neighbours) -> GhostSums {
+fn ghost_sums<const SCAN: u8>(c: &MdbcConstants, inp: &MdbcInput, b: usize, nb: &mut Neighbours) -> GhostSums {
     let p = inp.particles;
     let pose = &inp.poses[p.object[b] as usize];
     let id = p.id[b] as usize;
@@ -280,7 +288,7 @@ fn ghost_sums<const AVX512: bool>(c: &MdbcConstants, inp: &MdbcInput, b: usize, 
     let mut pass = GhostPass { c, inp, lanes: Lanes { s: [[0.0; L]; 20] } };
     // Padding: any index, at a distance beyond the support (every term is then 0).
     let pad = Pad { index: 0, r: 2.5 * c.kernel.h };
-    nb.gather::<_, AVX512>(inp.grid, point, shape.index(cg), c.kernel.support2, pad, &mut pass);
+    nb.gather::<_, SCAN>(inp.grid, point, shape.index(cg), c.kernel.support2, pad, &mut pass);
     let sum = |i: usize| pass.lanes.s[i].iter().map(|&v| v as f64).sum::<f64>();
     let mut out = GhostSums { ghost, normal, ..Default::default() };
     out.b = [sum(0), sum(1), sum(2), sum(3)];
