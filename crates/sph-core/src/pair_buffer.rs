@@ -24,6 +24,9 @@ pub(crate) mod scan {
     pub const AVX512: u8 = 2;
 }
 
+// The AVX2 scan splits a batch of L candidates into two halves of 8 lanes.
+const _: () = assert!(L == 16);
+
 /// What fills the buffer past the last neighbour, up to a multiple of L: an index to read (any
 /// particle of the stage) and a distance |r| for which every pair term vanishes (0 for a
 /// particle's own index, or anything beyond 2h).
@@ -31,6 +34,22 @@ pub(crate) mod scan {
 pub(crate) struct Pad {
     pub index: u32,
     pub r: f32,
+}
+
+/// One row of candidates as the scans see it: the grid's cell-relative positions and cells, and
+/// the row's constants — `base`, the row's cell at dx = 0, and `o`, the point relative to the
+/// corner of that cell (m), so that a candidate q's r_ab is (o_x + (base − cell[q])·cs − x[q],
+/// o_y − y[q], o_z − z[q]) with `cs` the cell size (m); kept when r² < `support2` (m²).
+#[derive(Clone, Copy)]
+struct Row<'a> {
+    x: &'a [f32],
+    y: &'a [f32],
+    z: &'a [f32],
+    cell: &'a [u32],
+    base: u32,
+    o: [f32; 3],
+    cs: f32,
+    support2: f32,
 }
 
 /// The kept neighbours of one particle: index and r_ab, padded to a multiple of L.
@@ -76,7 +95,6 @@ impl Neighbours {
         pad: Pad,
         pass: &mut P,
     ) {
-        let (px, py, pz) = (&g.posc.x[..], &g.posc.y[..], &g.posc.z[..]);
         let s = &g.shape;
         let c = s.coords(cell);
         let cs = s.cell_size as f32;
@@ -123,6 +141,7 @@ impl Neighbours {
                 let first = (base as i32 + lo) as usize;
                 let last = (base as i32 + hi) as usize;
                 let o = [point[0], point[1] - dy as f32 * cs, point[2] - dz as f32 * cs];
+                let row = Row { x: &g.posc.x, y: &g.posc.y, z: &g.posc.z, cell: &g.cell, base, o, cs, support2 };
                 if P::FLUID_ONLY {
                     let mut k = first;
                     while k <= last {
@@ -133,13 +152,13 @@ impl Neighbours {
                             k += 1;
                             end = g.cell_start[2 * k + 1] as usize;
                         }
-                        self.scan_range::<P, SCAN>(g, px, py, pz, start, end, base, o, cs, support2, pad, pass);
+                        self.scan_range::<P, SCAN>(&row, start, end, pad, pass);
                         k += 1;
                     }
                 } else {
                     let start = g.cell_start[2 * first] as usize;
                     let end = g.cell_start[2 * last + 2] as usize;
-                    self.scan_range::<P, SCAN>(g, px, py, pz, start, end, base, o, cs, support2, pad, pass);
+                    self.scan_range::<P, SCAN>(&row, start, end, pad, pass);
                 }
             }
         }
@@ -147,25 +166,9 @@ impl Neighbours {
         pass.pairs(self);
     }
 
-    /// Scan the candidates `start..end`, all in one row of cells whose cell at dx = 0 is `base`.
-    #[allow(clippy::too_many_arguments)]
+    /// Scan the candidates `start..end` of `row`.
     #[inline(always)]
-    fn scan_range<P: PairPass, const SCAN: u8>(
-        &mut self,
-        g: &CellGrid,
-        px: &[f32],
-        py: &[f32],
-        pz: &[f32],
-        start: usize,
-        end: usize,
-        base: u32,
-        o: [f32; 3],
-        cs: f32,
-        support2: f32,
-        pad: Pad,
-        pass: &mut P,
-    ) {
-        let cells = &g.cell[..];
+    fn scan_range<P: PairPass, const SCAN: u8>(&mut self, row: &Row, start: usize, end: usize, pad: Pad, pass: &mut P) {
         let mut b = start;
         while b < end {
             if self.n > CAP - L {
@@ -174,44 +177,26 @@ impl Neighbours {
                 self.n = 0;
             }
             let count = (end - b).min(L);
-            #[cfg(target_arch = "x86_64")]
-            if SCAN == scan::AVX512 {
+            match SCAN {
                 // SAFETY: only instantiated with SCAN = AVX512 from functions compiled for
                 // and dispatched to CPUs with AVX-512; b + count ≤ the particle count.
-                unsafe { self.scan_avx512(px, py, pz, cells, b, count, base, o, cs, support2) };
-                b += count;
-                continue;
-            }
-            #[cfg(target_arch = "x86_64")]
-            if SCAN == scan::AVX2 {
+                #[cfg(target_arch = "x86_64")]
+                scan::AVX512 => unsafe { self.scan_avx512(row, b, count) },
                 // SAFETY: only instantiated with SCAN = AVX2 from functions compiled for and
                 // dispatched to CPUs with AVX2 and POPCNT; b + count ≤ the particle count.
-                unsafe { self.scan_avx2(px, py, pz, cells, b, count, base, o, cs, support2) };
-                b += count;
-                continue;
+                #[cfg(target_arch = "x86_64")]
+                scan::AVX2 => unsafe { self.scan_avx2(row, b, count) },
+                _ => self.scan_scalar(row, b, count),
             }
-            self.scan_scalar(px, py, pz, cells, b, count, base, o, cs, support2);
             b += count;
         }
     }
 
     /// Keep the candidates `b..b + count` (count ≤ L) of one row, one at a time without
     /// branches. The x offset of candidate q is (base − cell[q])·cs, exact.
-    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub fn scan_scalar(
-        &mut self,
-        px: &[f32],
-        py: &[f32],
-        pz: &[f32],
-        cells: &[u32],
-        b: usize,
-        count: usize,
-        base: u32,
-        o: [f32; 3],
-        cs: f32,
-        support2: f32,
-    ) {
+    fn scan_scalar(&mut self, r: &Row, b: usize, count: usize) {
+        let Row { x: px, y: py, z: pz, cell: cells, base, o, cs, support2 } = *r;
         for q in b..b + count {
             let ox = (base as i32 - cells[q] as i32) as f32 * cs;
             let rx = (o[0] + ox) - px[q];
@@ -231,23 +216,11 @@ impl Neighbours {
     /// [`Neighbours::scan_scalar`] 16 candidates at once: masked loads, a compare, and
     /// compress-stores of the kept indices and distance vectors.
     #[cfg(target_arch = "x86_64")]
-    #[allow(clippy::too_many_arguments)]
     #[target_feature(enable = "avx512f,avx512bw,avx512vl,popcnt")]
     #[inline]
-    unsafe fn scan_avx512(
-        &mut self,
-        px: &[f32],
-        py: &[f32],
-        pz: &[f32],
-        cells: &[u32],
-        b: usize,
-        count: usize,
-        base: u32,
-        o: [f32; 3],
-        cs: f32,
-        support2: f32,
-    ) {
+    unsafe fn scan_avx512(&mut self, r: &Row, b: usize, count: usize) {
         use std::arch::x86_64::*;
+        let Row { x: px, y: py, z: pz, cell: cells, base, o, cs, support2 } = *r;
         debug_assert!(b + count <= px.len() && count <= L && self.n + L <= CAP + L);
         let live: __mmask16 = if count >= 16 { 0xffff } else { (1u32 << count) as u16 - 1 };
         let x = _mm512_maskz_loadu_ps(live, px.as_ptr().add(b));
@@ -278,32 +251,19 @@ impl Neighbours {
     /// moves the kept lanes to the front, in order, before a whole-vector store. A full batch
     /// computes both halves before storing either, so that their work overlaps.
     #[cfg(target_arch = "x86_64")]
-    #[allow(clippy::too_many_arguments)]
     #[target_feature(enable = "avx2,fma,popcnt")]
     #[inline]
-    unsafe fn scan_avx2(
-        &mut self,
-        px: &[f32],
-        py: &[f32],
-        pz: &[f32],
-        cells: &[u32],
-        b: usize,
-        count: usize,
-        base: u32,
-        o: [f32; 3],
-        cs: f32,
-        support2: f32,
-    ) {
+    unsafe fn scan_avx2(&mut self, r: &Row, b: usize, count: usize) {
         use std::arch::x86_64::*;
-        debug_assert!(b + count <= px.len() && count <= L && self.n + L <= CAP + L);
+        debug_assert!(b + count <= r.x.len() && count <= L && self.n + L <= CAP + L);
         let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
         let v = Avx2Row {
-            o: [_mm256_set1_ps(o[0]), _mm256_set1_ps(o[1]), _mm256_set1_ps(o[2])],
-            cs: _mm256_set1_ps(cs),
-            base: _mm256_set1_epi32(base as i32),
-            support2: _mm256_set1_ps(support2),
+            o: [_mm256_set1_ps(r.o[0]), _mm256_set1_ps(r.o[1]), _mm256_set1_ps(r.o[2])],
+            cs: _mm256_set1_ps(r.cs),
+            base: _mm256_set1_epi32(r.base as i32),
+            support2: _mm256_set1_ps(r.support2),
         };
-        let (px, py, pz, pc) = (px.as_ptr(), py.as_ptr(), pz.as_ptr(), cells.as_ptr() as *const i32);
+        let (px, py, pz, pc) = (r.x.as_ptr(), r.y.as_ptr(), r.z.as_ptr(), r.cell.as_ptr() as *const i32);
         if count == L {
             let lo = v.half(_mm256_loadu_ps(px.add(b)), _mm256_loadu_ps(py.add(b)), _mm256_loadu_ps(pz.add(b)), _mm256_loadu_si256(pc.add(b) as *const __m256i), 0xff);
             let q = b + 8;
