@@ -158,6 +158,9 @@ impl Overrides {
 
 fn main() {
     let cli = Cli::parse();
+    if !matches!(cli.command, Command::Study(_)) {
+        default_sigpipe();
+    }
     let result = match cli.command {
         Command::Run { resume: Some(dir), set, .. } => cmd_resume(&dir, &set),
         Command::Run { case, set, out, no_snapshots, backend, .. } => {
@@ -192,6 +195,17 @@ fn signal_control() -> run::Control {
         0 => run::Control::Continue,
         libc::SIGINT => run::Control::Stop("SIGINT".into()),
         sig => run::Control::Stop(format!("signal {sig}")),
+    }
+}
+
+/// Writing to a closed pipe (`debris-sph info case.toml | head -3`) ends the process quietly, as
+/// other command-line tools do, instead of a panic in `println!` (Rust ignores SIGPIPE, so the
+/// write fails). `run` writes to stdout only once its file is finished; the studies print as they
+/// go and keep the default, so that a closed pipe cannot cut them short.
+fn default_sigpipe() {
+    // SAFETY: restoring a signal's default disposition.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 

@@ -75,3 +75,17 @@ def test_bad_case_gives_a_message_not_a_traceback(tmp_path):
     proc = subprocess.run([str(BIN), "run", str(bad), "--out", str(tmp_path)], capture_output=True, text=True)
     assert proc.returncode == 1
     assert "line 4" in proc.stderr and "`dp`" in proc.stderr and "panicked" not in proc.stderr
+
+
+def test_info_into_a_closed_pipe_ends_quietly():
+    """`debris-sph info CASE | head -1`: the reader is gone before the output is written. The
+    process ends as other tools do (SIGPIPE), not with a panic."""
+    read, write = os.pipe()
+    os.close(read)
+    try:
+        proc = subprocess.run([str(BIN), "info", str(CASE)], stdout=write, stderr=subprocess.PIPE, text=True,
+                              timeout=60)
+    finally:
+        os.close(write)
+    assert "panicked" not in proc.stderr, proc.stderr
+    assert proc.returncode == -13, (proc.returncode, proc.stderr)

@@ -1,0 +1,145 @@
+#!/usr/bin/env python3
+"""Compare sensor 2 of `cases/lobovsky-2d.toml` runs with the experiments' band.
+
+    .venv/bin/python scripts/compare-lobovsky.py RUN.h5[=LABEL] [RUN.h5[=LABEL] ...] [--png plot.png [--smooth MS]]
+
+For each run: the arrival (first p > 0.5 rho g H), the raw peak and its time, and the mean
+pressure over each tenth of t/T from 2.8 to 3.5 and over the whole window, beside the
+experiments' 2.5 % / 50 % / 97.5 % curves (Lobovsky et al. 2014, 100 repeats; T = sqrt(H/g),
+H = 0.3 m). A sample without a value (the probe's kernel less than half full) is left out of
+the means and counted. Also the mean horizontal force on the downstream wall over the window
+(gauge F_downstream_wall, N per metre of width in 2D) and, from the snapshot nearest t = 0.6 s,
+the inflow 0.21 m upstream (depth and momentum flux rho u^2 h) and the flow in the corner
+under the sensor: the mean velocity of the fluid within 2 cm of both the
+floor and the downstream wall (a negative u is flow away from the wall along the floor), and the
+pressure of the wall's first particle layer at z = 1-2 cm and 2-3 cm.
+With --png, plots p / (rho g H) against t/T over 2.3-3.6 with the band; --smooth plots each run's
+running mean over MS milliseconds instead of the raw samples (the printed figures stay raw).
+"""
+import csv
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+BAND = ROOT / "tests" / "data" / "lobovsky2014" / "lobovsky2014_H300_sensor2_z15mm_percentiles.csv"
+H, G, RHO0 = 0.3, 9.81, 1000.0
+WALL_X = 1.61  # m, the downstream wall's surface in cases/lobovsky-2d.toml
+T = np.sqrt(H / G)
+WINDOW = (2.8, 3.5)
+
+
+def band():
+    rows = [r for r in csv.reader(l for l in open(BAND) if not l.startswith("#"))]
+    return np.array([[float(v) for v in r] for r in rows[1:]])
+
+
+def window_means(t, p, lo, hi):
+    m = (t >= lo) & (t < hi) & np.isfinite(p)
+    return p[m].mean() if m.any() else float("nan")
+
+
+def corner_flow(f, dp):
+    """The corner under the sensor in the snapshot nearest t = 0.6 s (None without snapshots)."""
+    snaps = f.get("snapshots")
+    if snaps is None or len(snaps) == 0:
+        return None
+    key = min(snaps, key=lambda k: abs(snaps[k].attrs["time"] - 0.6))
+    s = snaps[key]
+    x, z = s["position"][:, 0], s["position"][:, 2]
+    kind, v, p = s["kind"][:], s["velocity"][:], s["pressure"][:] / (RHO0 * G * H)
+    m = (kind == 0) & (x > WALL_X - 0.02) & (z < 0.02)
+    wall = (kind != 0) & (x > WALL_X) & (x < WALL_X + dp)
+    # (At a coarse dp a 1 cm band may hold no particle of the layer.)
+    layer = [p[wall & (z >= a) & (z < a + 0.01)] for a in (0.01, 0.02)]
+    layer = [f"{q.mean():.2f}" if q.size else "-" for q in layer]
+    # The inflow 0.21 m upstream of the wall: depth (fluid area of a 5 cm strip over its width)
+    # and momentum flux rho u^2 h, N/m.
+    strip = (kind == 0) & (np.abs(x - 1.4) < 0.025) & (z < 0.25)
+    depth = strip.sum() * dp * dp / 0.05
+    flux = RHO0 * (v[strip, 0] ** 2).sum() * dp * dp / 0.05
+    return (
+        f"t = {s.attrs['time']:.3f} s: inflow at x = 1.40 m depth {1000 * depth:.1f} mm, rho u^2 h {flux:.0f} N/m; "
+        f"corner fluid (x > {WALL_X - 0.02:.2f} m, z < 0.02 m) mean u {v[m, 0].mean():+.2f}, "
+        f"w {v[m, 2].mean():+.2f} m/s; wall first layer p at z 1-2 / 2-3 cm {layer[0]} / {layer[1]} rho g H"
+    )
+
+
+def main():
+    args = sys.argv[1:]
+    png, smooth_ms = None, 0.0
+    if "--png" in args:
+        i = args.index("--png")
+        png = Path(args[i + 1])
+        del args[i : i + 2]
+    if "--smooth" in args:
+        i = args.index("--smooth")
+        smooth_ms = float(args[i + 1])
+        del args[i : i + 2]
+    if not args:
+        sys.exit(__doc__)
+    b = band()
+    edges = np.round(np.arange(WINDOW[0], WINDOW[1] + 1e-9, 0.1), 1)
+    ref = [
+        "band " + " ".join(f"{window_means(b[:, 0], b[:, k], lo, hi):.3f}" for lo, hi in zip(edges[:-1], edges[1:]))
+        for k in (1, 2, 3)
+    ]
+    print(f"experiments, t/T {WINDOW[0]}-{WINDOW[1]} by tenths: 2.5 % / 50 % / 97.5 %")
+    for name, r in zip(("2.5 %", "50 %", "97.5 %"), ref):
+        print(f"  {name:7s} {r[5:]}  whole {window_means(b[:, 0], b[:, ('2.5 %', '50 %', '97.5 %').index(name) + 1], *WINDOW):.3f}")
+    runs = []
+    for a in args:
+        path, _, label = a.partition("=")
+        with h5py.File(path, "r") as f:
+            t = f["gauges/time"][:] / T
+            p = f["gauges/point/sensor2/pressure"][:] / (RHO0 * G * H)
+            dp = float(f["parameters"].attrs["dp"])
+            fx = f["gauges/force/F_downstream_wall/force"][:, 0]
+            corner = corner_flow(f, dp)
+        label = label or f"dp = H/{H / dp:.0f}"
+        runs.append((label, t, p))
+        arrive = t[np.argmax(np.nan_to_num(p) > 0.5)]
+        k = np.nanargmax(p)
+        w = (t >= WINDOW[0]) & (t <= WINDOW[1])
+        missing = int((~np.isfinite(p[w])).sum())
+        tenths = " ".join(f"{window_means(t, p, lo, hi):.3f}" for lo, hi in zip(edges[:-1], edges[1:]))
+        print(
+            f"{label}: arrival t/T {arrive:.3f}, peak {p[k]:.3f} at t/T {t[k]:.3f}, "
+            f"mean t/T {WINDOW[0]}-{WINDOW[1]} {window_means(t, p, *WINDOW):.3f} "
+            f"(by tenths {tenths}; {missing} of {int(w.sum())} samples without a value; run to t/T {t[-1]:.2f}); "
+            f"wall force Fx mean {fx[w].mean():.1f} N/m"
+        )
+        if corner:
+            print("  " + corner)
+    if png:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(8, 4.5))
+        ax.fill_between(b[:, 0], b[:, 1], b[:, 3], color="0.85", label="experiments, 2.5-97.5 %")
+        ax.plot(b[:, 0], b[:, 2], color="k", lw=1, label="experiments, median")
+        for label, t, p in runs:
+            if smooth_ms > 0:
+                # Running mean over smooth_ms of the samples (uniform in time but for the first).
+                n = max(1, int(round(smooth_ms * 1e-3 / (T * np.median(np.diff(t))))))
+                ok = np.isfinite(p).astype(float)
+                p = np.convolve(np.nan_to_num(p), np.ones(n), mode="same") / np.maximum(np.convolve(ok, np.ones(n), mode="same"), 1)
+                label = f"{label} ({smooth_ms:g} ms mean)"
+            ax.plot(t, p, lw=0.8 if smooth_ms == 0 else 1.2, label=label)
+        ax.axvspan(*WINDOW, color="tab:blue", alpha=0.05)
+        ax.set_xlim(2.3, 3.6)
+        ax.set_ylim(-0.2, 2.6)
+        ax.set_xlabel("t / T,  T = sqrt(H/g)")
+        ax.set_ylabel("p / (rho g H), sensor 2 (z = 15 mm)")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(png, dpi=120)
+        print(f"wrote {png}")
+
+
+if __name__ == "__main__":
+    main()

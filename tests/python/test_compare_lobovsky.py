@@ -1,0 +1,47 @@
+"""scripts/compare-lobovsky.py end to end on a coarse run of cases/lobovsky-2d.toml (dp = H/20, to
+t = 0.62 s; about 10 s on one core): its figures against the HDF5 file read here directly, and the
+experiments' band means."""
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+BIN = os.environ.get("DEBRIS_SPH_BIN", str(ROOT / "target/release/debris-sph"))
+
+
+def test_compare_lobovsky_reports_the_run_against_the_band(tmp_path):
+    subprocess.run([BIN, "run", str(ROOT / "cases/lobovsky-2d.toml"), "--dp", "0.015", "--t-end", "0.62",
+                    "--threads", "1", "--out", str(tmp_path / "out")],
+                   capture_output=True, text=True, check=True)
+    run = tmp_path / "out" / "lobovsky-2d.h5"
+    png = tmp_path / "sensor2.png"
+    out = subprocess.run([sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), f"{run}=coarse",
+                          "--png", str(png), "--smooth", "5"],
+                         capture_output=True, text=True, check=True).stdout
+    # The experiments' 2.5 / 50 / 97.5 % curves averaged over t/T 2.8-3.5.
+    whole = [float(x) for x in re.findall(r"whole ([\d.]+)", out)]
+    assert whole == [0.706, 0.831, 0.949], out
+
+    with h5py.File(run, "r") as f:
+        t = f["gauges/time"][:] / np.sqrt(0.3 / 9.81)
+        p = f["gauges/point/sensor2/pressure"][:] / (1000 * 9.81 * 0.3)
+        fx = f["gauges/force/F_downstream_wall/force"][:, 0]
+    w = (t >= 2.8) & (t <= 3.5)
+    line = re.search(r"coarse: arrival t/T ([\d.]+), peak ([\d.]+) at t/T ([\d.]+), mean t/T 2.8-3.5 ([\d.]+) "
+                     r"\(by tenths .*; (\d+) of (\d+) samples without a value; .*wall force Fx mean ([\d.-]+) N/m", out)
+    assert line, out
+    arrival, peak, t_peak, mean, missing, total, force = (float(x) for x in line.groups())
+    assert arrival == round(float(t[np.argmax(np.nan_to_num(p) > 0.5)]), 3)
+    assert peak == round(float(np.nanmax(p)), 3) and t_peak == round(float(t[np.nanargmax(p)]), 3)
+    assert mean == round(float(np.nanmean(p[w])), 3)
+    assert (missing, total) == (int(np.isnan(p[w]).sum()), int(w.sum()))
+    assert force == round(float(fx[w].mean()), 1)
+    # The corner diagnostics come from the snapshot nearest t = 0.6 s.
+    assert re.search(r"t = 0\.6\d\d s: inflow at x = 1\.40 m depth [\d.]+ mm", out), out
+    assert re.search(r"corner fluid \(x > 1\.59 m, z < 0\.02 m\) mean u [+-][\d.]+", out), out
+    assert png.stat().st_size > 10_000
