@@ -82,13 +82,10 @@ def main():
         sys.exit(__doc__)
     b = band()
     edges = np.round(np.arange(WINDOW[0], WINDOW[1] + 1e-9, 0.1), 1)
-    ref = [
-        "band " + " ".join(f"{window_means(b[:, 0], b[:, k], lo, hi):.3f}" for lo, hi in zip(edges[:-1], edges[1:]))
-        for k in (1, 2, 3)
-    ]
     print(f"experiments, t/T {WINDOW[0]}-{WINDOW[1]} by tenths: 2.5 % / 50 % / 97.5 %")
-    for name, r in zip(("2.5 %", "50 %", "97.5 %"), ref):
-        print(f"  {name:7s} {r[5:]}  whole {window_means(b[:, 0], b[:, ('2.5 %', '50 %', '97.5 %').index(name) + 1], *WINDOW):.3f}")
+    for k, name in enumerate(("2.5 %", "50 %", "97.5 %"), start=1):
+        tenths = " ".join(f"{window_means(b[:, 0], b[:, k], lo, hi):.3f}" for lo, hi in zip(edges[:-1], edges[1:]))
+        print(f"  {name:7s} {tenths}  whole {window_means(b[:, 0], b[:, k], *WINDOW):.3f}")
     runs = []
     for a in args:
         path, _, label = a.partition("=")
@@ -102,12 +99,13 @@ def main():
         runs.append((label, t, p))
         arrive = t[np.argmax(np.nan_to_num(p) > 0.5)]
         k = np.nanargmax(p)
+        # One window for every figure of the run: the mean, the samples counted, the wall force.
         w = (t >= WINDOW[0]) & (t <= WINDOW[1])
         missing = int((~np.isfinite(p[w])).sum())
         tenths = " ".join(f"{window_means(t, p, lo, hi):.3f}" for lo, hi in zip(edges[:-1], edges[1:]))
         print(
             f"{label}: arrival t/T {arrive:.3f}, peak {p[k]:.3f} at t/T {t[k]:.3f}, "
-            f"mean t/T {WINDOW[0]}-{WINDOW[1]} {window_means(t, p, *WINDOW):.3f} "
+            f"mean t/T {WINDOW[0]}-{WINDOW[1]} {np.nanmean(p[w]):.3f} "
             f"(by tenths {tenths}; {missing} of {int(w.sum())} samples without a value; run to t/T {t[-1]:.2f}); "
             f"wall force Fx mean {fx[w].mean():.1f} N/m"
         )
