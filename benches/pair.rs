@@ -33,7 +33,7 @@ fn pair(c: &mut Criterion) {
                 b.iter(|| {
                     pool.install(|| {
                         fields.compute(eos, p, &conditions, None);
-                        let inp = InteractionInput { grid, kind: &p.kind, vel: &p.vel, rho: &p.rho, fields: &fields };
+                        let inp = InteractionInput { grid, kind: &p.kind, vel: &p.vel, rho: &p.rho, fields: &fields, tau: &[] };
                         interaction::compute(pc, &inp, &mut rates);
                     })
                 })

@@ -110,6 +110,8 @@ fn other_nonsense_is_refused() {
         ("cfl", "[constants]\ncfl = 1.5", "`constants.cfl`"),
         ("rho_min", "[limits]\nrho_min = 1200.0", "`limits.rho_min`"),
         ("delta", "[formulation]\ndelta = 3.0", "`formulation.delta`"),
+        ("nu", "[formulation]\nviscosity = \"laminar_sps\"\nnu = 0.0", "`formulation.nu`"),
+        ("viscosity", "[formulation]\nviscosity = \"laminar\"", "expected `artificial` or `laminar_sps`"),
     ];
     for (_, section, key) in cases {
         let text = format!("{GOOD}\n{section}\n");

@@ -88,6 +88,18 @@ fn dambreak_2d_on_the_gpu_writes_the_cpu_runs_file() {
 }
 
 #[test]
+fn the_gpu_refuses_laminar_sps_naming_what_it_runs() {
+    let mut c = dambreak_2d("");
+    c.set_key("formulation.viscosity", toml::Value::String("laminar_sps".into()), "test").unwrap();
+    let inputs = c.build_inputs().unwrap();
+    let e = match sph_gpu::GpuSimulation::new(inputs.params, inputs.particles, inputs.objects, inputs.rest) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("the gpu backend took a laminar + SPS case"),
+    };
+    assert!(e.contains("artificial viscosity only") && e.contains("laminar_sps runs on the cpu"), "{e}");
+}
+
+#[test]
 fn a_swing_gate_moves_on_the_gpu_as_on_the_cpu() {
     // The Stolle gate's assumed opening (0.3 s) on a DBC gate 2 dp thick in front of the column,
     // hinged at its top and opening downstream.

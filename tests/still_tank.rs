@@ -1,4 +1,5 @@
-//! Still water with DBC walls: after settling, the pressure at the bottom is hydrostatic within 5 %.
+//! Still water with DBC walls: after settling, the pressure at the bottom is hydrostatic within 5 %,
+//! under the artificial viscosity (the default) and under laminar + SPS.
 
 use debris_sph::case::Case;
 use debris_sph::run::sample_gauges;
@@ -39,7 +40,17 @@ object = "tank"
 
 #[test]
 fn dbc_still_tank_bottom_pressure_is_hydrostatic() {
-    let case = Case::from_text(CASE, "still-tank-test").unwrap();
+    settle(CASE, "artificial viscosity");
+}
+
+#[test]
+fn dbc_still_tank_under_laminar_sps_viscosity_is_hydrostatic() {
+    let text = format!("{CASE}\n[formulation]\nviscosity = \"laminar_sps\"\nnu = 1.0e-6\n");
+    settle(&text, "laminar + SPS");
+}
+
+fn settle(text: &str, label: &str) {
+    let case = Case::from_text(text, "still-tank-test").unwrap();
     let built = case.build().unwrap();
     let gauges = built.gauges.clone();
     let mut sim = built.simulation;
@@ -67,7 +78,7 @@ fn dbc_still_tank_bottom_pressure_is_hydrostatic() {
         let depth = s[ih][1];
         assert!((depth - h).abs() < 0.5 * 0.0125, "free surface at {depth} m, H = {h} m");
     }
-    println!("settled still tank (t in 0.5..1 s): worst probe error {:.2} %, worst mean-floor-pressure error {:.2} %", 100.0 * worst_probe, 100.0 * worst_floor);
+    println!("{label}: settled still tank (t in 0.5..1 s): worst probe error {:.2} %, worst mean-floor-pressure error {:.2} %", 100.0 * worst_probe, 100.0 * worst_floor);
     assert!(worst_probe < 0.05, "probe pressure off by {:.2} %", 100.0 * worst_probe);
     assert!(worst_floor < 0.05, "floor pressure off by {:.2} %", 100.0 * worst_floor);
     assert_eq!(sim.stats().removed_total(), 0);

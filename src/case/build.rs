@@ -3,7 +3,7 @@
 use super::locate::Key;
 use super::motion_table;
 use super::reservoir_trim::{self, TrimReport};
-use super::schema::{AngleUnit, BoundaryName, DiffusionName, Fill, IntegratorName, MotionSpec, SlipName};
+use super::schema::{AngleUnit, BoundaryName, DiffusionName, Fill, IntegratorName, MotionSpec, SlipName, ViscosityName};
 use super::validate::{faces, lattice};
 use super::{item_key, key, Case, CaseError};
 use sph_core::boundary::motion::{Motion, TimeSeries};
@@ -12,7 +12,7 @@ use sph_core::boundary::{BoundaryCondition, RestFrame, Slip};
 use sph_core::eos::Tait;
 use sph_core::geometry::{Hydrostatic, Scene, SceneBuilder};
 use sph_core::measure::gauges::DepthGauge;
-use sph_core::{ArtificialViscosity, DensityDiffusion, Dim, Integrator, ObjectInfo, Params, Particles, Settings, Simulation};
+use sph_core::{ArtificialViscosity, DensityDiffusion, Dim, Integrator, LaminarSps, ObjectInfo, Params, Particles, Settings, Simulation, Viscosity};
 
 /// What a gauge measures.
 #[derive(Clone, Debug, PartialEq)]
@@ -303,7 +303,10 @@ impl Case {
             cfl: c.cfl,
             dt_fixed: f.limits.dt_fixed,
             dt_min: f.limits.dt_min,
-            viscosity: ArtificialViscosity { alpha: fm.alpha, boundary_factor: fm.alpha_boundary_factor },
+            viscosity: match fm.viscosity {
+                ViscosityName::Artificial => Viscosity::Artificial(ArtificialViscosity { alpha: fm.alpha, boundary_factor: fm.alpha_boundary_factor }),
+                ViscosityName::LaminarSps => Viscosity::LaminarSps(LaminarSps { nu: fm.nu, boundary_factor: fm.alpha_boundary_factor }),
+            },
             diffusion: match fm.density_diffusion {
                 DiffusionName::None => DensityDiffusion::None,
                 DiffusionName::Molteni => DensityDiffusion::Molteni { delta: fm.delta },

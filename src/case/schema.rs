@@ -113,7 +113,11 @@ pub enum IntegratorName {
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum ViscosityName {
+    /// Monaghan (1992), coefficient `alpha`.
     Artificial,
+    /// Laminar (Lo & Shao 2002) + SPS turbulence (Dalrymple & Rogers 2006), kinematic viscosity `nu`.
+    #[serde(rename = "laminar_sps")]
+    LaminarSps,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
@@ -134,8 +138,10 @@ pub struct Formulation {
     pub viscosity: ViscosityName,
     /// Artificial viscosity α.
     pub alpha: f64,
-    /// α is multiplied by this against boundary particles.
+    /// α (artificial) or ν (laminar_sps) is multiplied by this against boundary particles.
     pub alpha_boundary_factor: f64,
+    /// Kinematic viscosity ν of `laminar_sps`, m²/s.
+    pub nu: f64,
     pub density_diffusion: DiffusionName,
     /// Density diffusion coefficient δ.
     pub delta: f64,
@@ -209,6 +215,7 @@ impl Default for Formulation {
             viscosity: ViscosityName::Artificial,
             alpha: 0.01,
             alpha_boundary_factor: 1.0,
+            nu: 1.0e-6,
             density_diffusion: DiffusionName::Molteni,
             delta: 0.1,
             boundary: BoundaryName::Dbc,

@@ -44,6 +44,7 @@ impl Case {
         let fm = &f.formulation;
         non_negative(self, &["formulation", "alpha"], fm.alpha)?;
         non_negative(self, &["formulation", "alpha_boundary_factor"], fm.alpha_boundary_factor)?;
+        positive(self, &["formulation", "nu"], fm.nu, "m²/s")?;
         if !(0.0..=1.0).contains(&fm.delta) {
             return err(key(&["formulation", "delta"]), format!("must be in [0, 1], got {}", fm.delta));
         }

@@ -10,7 +10,7 @@ use hdf5::types::VarLenUnicode;
 use hdf5::{Dataset, File, Group, Location};
 use ndarray::{ArrayView1, ArrayView2};
 use sph_core::watchdog::{RemovalReason, RemovedParticle};
-use sph_core::{DensityDiffusion, Integrator, Simulation};
+use sph_core::{DensityDiffusion, Integrator, Simulation, Viscosity};
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
@@ -224,8 +224,6 @@ impl RunWriter {
             ("cfl", p.settings.cfl),
             ("coefh", p.settings.coefh),
             ("hswl", p.settings.hswl),
-            ("alpha", p.settings.viscosity.alpha),
-            ("alpha_boundary_factor", p.settings.viscosity.boundary_factor),
             ("dt_min", p.dt_min),
             ("rho_min", p.settings.rho_min),
             ("rho_max", p.settings.rho_max),
@@ -240,6 +238,13 @@ impl RunWriter {
             DensityDiffusion::Molteni { delta } => ("molteni", delta),
             DensityDiffusion::Fourtakas { delta } => ("fourtakas", delta),
         };
+        let (visc, coef_name, coef, boundary_factor) = match p.settings.viscosity {
+            Viscosity::Artificial(v) => ("artificial", "alpha", v.alpha, v.boundary_factor),
+            Viscosity::LaminarSps(v) => ("laminar_sps", "nu", v.nu, v.boundary_factor),
+        };
+        set_str(&g, "viscosity", visc)?;
+        set_f64(&g, coef_name, coef)?;
+        set_f64(&g, "alpha_boundary_factor", boundary_factor)?;
         set_str(&g, "density_diffusion", ddt)?;
         set_f64(&g, "delta", delta)?;
         set_str(&g, "integrator", match p.settings.integrator {

@@ -1,6 +1,7 @@
 //! The fused interaction pass: for each particle, for each neighbour within 2h, the pair terms of
-//! `terms/` — continuity, density diffusion, pressure, artificial viscosity — and the viscous
-//! time-step term, in one loop over the neighbour cells.
+//! `terms/` — continuity, density diffusion, pressure, viscosity (artificial, or laminar + SPS
+//! with the stresses of `sps_stress.rs`) — and the viscous time-step term, in one loop over the
+//! neighbour cells.
 //!
 //! Each particle gathers its own sums (no writes to neighbours), so the pass runs in parallel over
 //! particles without synchronisation and its result does not depend on the thread count.
@@ -19,14 +20,15 @@
 use crate::eos::Tait;
 use crate::kernel::Wendland;
 use crate::neighbours::CellGrid;
-use crate::params::{DensityDiffusion, Params};
+use crate::params::{DensityDiffusion, Params, Viscosity};
 use crate::boundary::{code, BoundaryCondition};
 use crate::particles::{ParticleKind, Particles};
 use crate::pair_buffer::{scan, Neighbours, Pad, PairPass, L};
 use crate::simd::{self, SimdLevel};
 use crate::soa::Soa3;
 use crate::terms::density_diffusion::{fourtakas_pair, molteni_pair, Hydrostatic};
-use crate::terms::{continuity, momentum, viscosity};
+use crate::terms::sps::SpsConstants;
+use crate::terms::{continuity, laminar, momentum, viscosity};
 use rayon::prelude::*;
 
 /// Constants of the pair terms in `f32`, derived once from [`Params`].
@@ -39,14 +41,26 @@ pub struct PairConstants {
     pub eta2: f32,
     /// α·c0·h between fluid particles, m²/s.
     pub alpha_c0_h: f32,
-    /// α·boundary_factor·c0·h against boundary particles, m²/s.
+    /// α·boundary_factor·c0·h against boundary particles, m²/s (both 0 under laminar + SPS).
     pub alpha_c0_h_bound: f32,
+    /// Laminar + SPS viscosity (`None`: artificial viscosity).
+    pub laminar: Option<LaminarConstants>,
     pub diffusion: DiffusionKind,
     /// δ·2h·c0, m²/s.
     pub ddt_coef: f32,
     pub hydrostatic: Hydrostatic,
     /// Gravity, m/s² (for the hydrostatic density difference).
     pub gravity: [f32; 3],
+}
+
+/// Constants of the laminar + SPS viscosity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LaminarConstants {
+    /// 4ν between fluid particles, m²/s.
+    pub nu4: f32,
+    /// 4ν·boundary_factor against boundary particles, m²/s.
+    pub nu4_bound: f32,
+    pub sps: SpsConstants,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,7 +72,18 @@ pub enum DiffusionKind {
 
 impl PairConstants {
     pub fn new(p: &Params) -> Self {
-        let visc = p.settings.viscosity;
+        let (alpha, alpha_bound, laminar) = match p.settings.viscosity {
+            Viscosity::Artificial(v) => (v.alpha, v.alpha * v.boundary_factor, None),
+            Viscosity::LaminarSps(v) => (
+                0.0,
+                0.0,
+                Some(LaminarConstants {
+                    nu4: (4.0 * v.nu) as f32,
+                    nu4_bound: (4.0 * v.nu * v.boundary_factor) as f32,
+                    sps: SpsConstants::new(p.dp, p.dim),
+                }),
+            ),
+        };
         let (diffusion, delta) = match p.settings.diffusion {
             DensityDiffusion::None => (DiffusionKind::None, 0.0),
             DensityDiffusion::Molteni { delta } => (DiffusionKind::Molteni, delta),
@@ -68,8 +93,9 @@ impl PairConstants {
             kernel: Wendland::new(p.h, p.dim),
             mass: p.mass as f32,
             eta2: p.eta2 as f32,
-            alpha_c0_h: (visc.alpha * p.c0 * p.h) as f32,
-            alpha_c0_h_bound: (visc.alpha * visc.boundary_factor * p.c0 * p.h) as f32,
+            alpha_c0_h: (alpha * p.c0 * p.h) as f32,
+            alpha_c0_h_bound: (alpha_bound * p.c0 * p.h) as f32,
+            laminar,
             diffusion,
             ddt_coef: (delta * 2.0 * p.h * p.c0) as f32,
             hydrostatic: Hydrostatic::new(p.rho0, p.b, p.gamma),
@@ -161,6 +187,9 @@ pub struct InteractionInput<'a> {
     pub vel: &'a Soa3<f32>,
     pub rho: &'a [f32],
     pub fields: &'a StageFields,
+    /// τ/ρ² of each particle under laminar + SPS (`sps_stress.rs`; zero for all but fluid
+    /// particles); empty otherwise.
+    pub tau: &'a [[f32; 6]],
 }
 
 /// Sums of one particle.
@@ -184,14 +213,29 @@ pub fn compute(c: &PairConstants, inp: &InteractionInput, out: &mut Rates) {
 pub fn compute_at(level: SimdLevel, c: &PairConstants, inp: &InteractionInput, out: &mut Rates) {
     out.resize(inp.rho.len());
     let level = if level > simd::level() { SimdLevel::Baseline } else { level };
-    match c.diffusion {
-        DiffusionKind::None => run::<0>(level, c, inp, out),
-        DiffusionKind::Molteni => run::<1>(level, c, inp, out),
-        DiffusionKind::Fourtakas => run::<2>(level, c, inp, out),
+    if c.laminar.is_some() {
+        assert_eq!(inp.tau.len(), inp.rho.len(), "laminar + SPS needs the SPS stresses of this stage");
+        match c.diffusion {
+            DiffusionKind::None => run::<0, { visc::LAMINAR_SPS }>(level, c, inp, out),
+            DiffusionKind::Molteni => run::<1, { visc::LAMINAR_SPS }>(level, c, inp, out),
+            DiffusionKind::Fourtakas => run::<2, { visc::LAMINAR_SPS }>(level, c, inp, out),
+        }
+    } else {
+        match c.diffusion {
+            DiffusionKind::None => run::<0, { visc::ARTIFICIAL }>(level, c, inp, out),
+            DiffusionKind::Molteni => run::<1, { visc::ARTIFICIAL }>(level, c, inp, out),
+            DiffusionKind::Fourtakas => run::<2, { visc::ARTIFICIAL }>(level, c, inp, out),
+        }
     }
 }
 
-fn run<const DDT: u8>(level: SimdLevel, c: &PairConstants, inp: &InteractionInput, out: &mut Rates) {
+/// Which viscous term the pair passes compile in (their `VISC` const parameter).
+mod visc {
+    pub const ARTIFICIAL: u8 = 0;
+    pub const LAMINAR_SPS: u8 = 1;
+}
+
+fn run<const DDT: u8, const VISC: u8>(level: SimdLevel, c: &PairConstants, inp: &InteractionInput, out: &mut Rates) {
     let (ax, ay, az) = out.ace.split_mut();
     ax.par_chunks_mut(CHUNK)
         .zip(ay.par_chunks_mut(CHUNK))
@@ -204,10 +248,10 @@ fn run<const DDT: u8>(level: SimdLevel, c: &PairConstants, inp: &InteractionInpu
             match level {
                 // SAFETY: `level` only names instruction sets `simd::level()` detected on this CPU.
                 #[cfg(target_arch = "x86_64")]
-                SimdLevel::Avx512 => unsafe { chunk_avx512::<DDT>(c, inp, o) },
+                SimdLevel::Avx512 => unsafe { chunk_avx512::<DDT, VISC>(c, inp, o) },
                 #[cfg(target_arch = "x86_64")]
-                SimdLevel::Avx2 => unsafe { chunk_avx2::<DDT>(c, inp, o) },
-                _ => chunk_generic::<DDT, { scan::SCALAR }>(c, inp, o),
+                SimdLevel::Avx2 => unsafe { chunk_avx2::<DDT, VISC>(c, inp, o) },
+                _ => chunk_generic::<DDT, VISC, { scan::SCALAR }>(c, inp, o),
             }
         });
 }
@@ -224,28 +268,28 @@ struct ChunkOut<'a> {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,popcnt")]
-unsafe fn chunk_avx512<const DDT: u8>(c: &PairConstants, inp: &InteractionInput, o: ChunkOut) {
-    chunk_generic::<DDT, { scan::AVX512 }>(c, inp, o)
+unsafe fn chunk_avx512<const DDT: u8, const VISC: u8>(c: &PairConstants, inp: &InteractionInput, o: ChunkOut) {
+    chunk_generic::<DDT, VISC, { scan::AVX512 }>(c, inp, o)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma,popcnt")]
-unsafe fn chunk_avx2<const DDT: u8>(c: &PairConstants, inp: &InteractionInput, o: ChunkOut) {
-    chunk_generic::<DDT, { scan::AVX2 }>(c, inp, o)
+unsafe fn chunk_avx2<const DDT: u8, const VISC: u8>(c: &PairConstants, inp: &InteractionInput, o: ChunkOut) {
+    chunk_generic::<DDT, VISC, { scan::AVX2 }>(c, inp, o)
 }
 
 #[inline(always)]
-fn chunk_generic<const DDT: u8, const SCAN: u8>(c: &PairConstants, inp: &InteractionInput, o: ChunkOut) {
+fn chunk_generic<const DDT: u8, const VISC: u8, const SCAN: u8>(c: &PairConstants, inp: &InteractionInput, o: ChunkOut) {
     let mut nb = Neighbours::new();
     for k in 0..o.ax.len() {
         let a = o.base + k;
         let wc = inp.fields.wall_code[a];
         let s = if wc == code::FLUID {
-            fluid_particle::<DDT, SCAN>(c, inp, a, &mut nb)
+            fluid_particle::<DDT, VISC, SCAN>(c, inp, a, &mut nb)
         } else if wc == code::DBC {
             boundary_particle::<SCAN>(c, inp, a, &mut nb)
         } else if wc == code::FLOAT_DBC || wc == code::FLOAT_MDBC {
-            floating_particle::<SCAN>(c, inp, a, &mut nb)
+            floating_particle::<VISC, SCAN>(c, inp, a, &mut nb)
         } else {
             // mDBC wall particles take their density from the mDBC pass, not by continuity.
             Sums::default()
@@ -288,17 +332,34 @@ fn lane_max(v: &[f32; L]) -> f32 {
 }
 
 /// A fluid particle's pair pass over its neighbours.
-struct FluidPass<'a, 'b, const DDT: u8> {
+struct FluidPass<'a, 'b, const DDT: u8, const VISC: u8> {
     c: &'a PairConstants,
     inp: &'a InteractionInput<'b>,
     va: [f32; 3],
     rho_a: f32,
     pr_a: f32,
     inv_ra: f32,
+    /// τ_a/ρ_a² (laminar + SPS only).
+    tau_a: [f32; 6],
+    lam: LaminarConstants,
     s: Lanes,
 }
 
-impl<const DDT: u8> PairPass for FluidPass<'_, '_, DDT> {
+/// The laminar + SPS acceleration of a on b's account (`terms/laminar.rs`, `terms/sps.rs`):
+/// the laminar factor times v_ab plus m_b (τ_a/ρ_a² + τ_b/ρ_b²)·∇_aW_ab, m/s².
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn laminar_sps_ace(nu4: f32, m: f32, f: f32, r: [f32; 3], r2: f32, inv_r2e: f32, rho_a: f32, rho_b: f32, dv: [f32; 3], t: [f32; 6]) -> [f32; 3] {
+    let lf = laminar::factor(nu4, m, f * r2, inv_r2e, rho_a, rho_b);
+    let (gx, gy, gz) = (m * f * r[0], m * f * r[1], m * f * r[2]);
+    [
+        lf * dv[0] + t[0] * gx + t[1] * gy + t[2] * gz,
+        lf * dv[1] + t[1] * gx + t[3] * gy + t[4] * gz,
+        lf * dv[2] + t[2] * gx + t[4] * gy + t[5] * gz,
+    ]
+}
+
+impl<const DDT: u8, const VISC: u8> PairPass for FluidPass<'_, '_, DDT, VISC> {
     const FLUID_ONLY: bool = false;
 
     #[inline(always)]
@@ -336,13 +397,28 @@ impl<const DDT: u8> PairPass for FluidPass<'_, '_, DDT> {
                 let dv_r = (va[0] - vbx) * rx + (va[1] - vby) * ry + (va[2] - vbz) * rz;
                 let inv_r2e = 1.0 / (r2 + c.eta2);
                 s.cont[j] += continuity::pair(vol_b, f, dv_r);
-                let alpha = c.alpha_c0_h + is_b * (c.alpha_c0_h_bound - c.alpha_c0_h);
                 let pf = momentum::pressure_factor(m, pr_a, pr_b, inv_ra, inv_rb);
-                let vf = viscosity::monaghan_factor(alpha, m, dv_r, inv_r2e, rho_a, rho_b);
-                let w = -(pf + vf) * f;
-                s.ax[j] += w * rx;
-                s.ay[j] += w * ry;
-                s.az[j] += w * rz;
+                if VISC == visc::ARTIFICIAL {
+                    let alpha = c.alpha_c0_h + is_b * (c.alpha_c0_h_bound - c.alpha_c0_h);
+                    let vf = viscosity::monaghan_factor(alpha, m, dv_r, inv_r2e, rho_a, rho_b);
+                    let w = -(pf + vf) * f;
+                    s.ax[j] += w * rx;
+                    s.ay[j] += w * ry;
+                    s.az[j] += w * rz;
+                } else {
+                    // SAFETY: `tau` has one entry per particle (asserted by `compute_at`).
+                    let tb = unsafe { *inp.tau.as_ptr().offset(b) };
+                    let ta = self.tau_a;
+                    let t = [ta[0] + tb[0], ta[1] + tb[1], ta[2] + tb[2], ta[3] + tb[3], ta[4] + tb[4], ta[5] + tb[5]];
+                    let lam = &self.lam;
+                    let nu4 = lam.nu4 + is_b * (lam.nu4_bound - lam.nu4);
+                    let dv = [va[0] - vbx, va[1] - vby, va[2] - vbz];
+                    let v = laminar_sps_ace(nu4, m, f, [rx, ry, rz], r2, inv_r2e, rho_a, rho_b, dv, t);
+                    let w = -pf * f;
+                    s.ax[j] += w * rx + v[0];
+                    s.ay[j] += w * ry + v[1];
+                    s.az[j] += w * rz + v[2];
+                }
                 s.visc[j] = s.visc[j].max(on * viscosity::dt_term(dv_r, inv_r2e));
                 s.bound[j] = s.bound[j].max(is_dbc);
                 // Diffusion with fluid and mDBC wall neighbours: DualSPHysics skips floating
@@ -361,15 +437,17 @@ impl<const DDT: u8> PairPass for FluidPass<'_, '_, DDT> {
 
 /// A fluid particle against all its neighbours.
 #[inline(always)]
-fn fluid_particle<const DDT: u8, const SCAN: u8>(c: &PairConstants, inp: &InteractionInput, a: usize, nb: &mut Neighbours) -> Sums {
+fn fluid_particle<const DDT: u8, const VISC: u8, const SCAN: u8>(c: &PairConstants, inp: &InteractionInput, a: usize, nb: &mut Neighbours) -> Sums {
     let fl = inp.fields;
-    let mut pass = FluidPass::<DDT> {
+    let mut pass = FluidPass::<DDT, VISC> {
         c,
         inp,
         va: inp.vel.get(a),
         rho_a: inp.rho[a],
         pr_a: fl.p_over_rho[a],
         inv_ra: fl.inv_rho[a],
+        tau_a: if VISC == visc::LAMINAR_SPS { inp.tau[a] } else { [0.0; 6] },
+        lam: c.laminar.unwrap_or(NO_LAMINAR),
         s: Lanes::zero(),
     };
     nb.gather::<_, SCAN>(inp.grid, inp.grid.posc.get(a), inp.grid.cell[a], c.kernel.support2, Pad { index: a as u32, r: 0.0 }, &mut pass);
@@ -423,21 +501,25 @@ impl PairPass for BoundaryPass<'_, '_> {
     }
 }
 
+/// Placeholder constants for the artificial-viscosity passes (never read there).
+const NO_LAMINAR: LaminarConstants = LaminarConstants { nu4: 0.0, nu4_bound: 0.0, sps: SpsConstants { smag: 0.0, blin: 0.0 } };
+
 /// A floating-body particle's pass: the pressure and viscous forces of its fluid neighbours
 /// (the exact reaction of what they feel from it), and continuity for DBC bodies. Contacts with
 /// walls and other bodies are the body dynamics' business, not SPH's (DualSPHysics with an
 /// external solver does the same).
-struct FloatingPass<'a, 'b> {
+struct FloatingPass<'a, 'b, const VISC: u8> {
     c: &'a PairConstants,
     inp: &'a InteractionInput<'b>,
     va: [f32; 3],
     rho_a: f32,
     pr_a: f32,
     inv_ra: f32,
+    lam: LaminarConstants,
     s: Lanes,
 }
 
-impl PairPass for FloatingPass<'_, '_> {
+impl<const VISC: u8> PairPass for FloatingPass<'_, '_, VISC> {
     const FLUID_ONLY: bool = true;
 
     #[inline(always)]
@@ -468,11 +550,23 @@ impl PairPass for FloatingPass<'_, '_> {
                 let inv_r2e = 1.0 / (r2 + c.eta2);
                 s.cont[j] += continuity::pair(m * inv_rb, f, dv_r);
                 let pf = momentum::pressure_factor(m, pr_a, pr_b, inv_ra, inv_rb);
-                let vf = viscosity::monaghan_factor(c.alpha_c0_h, m, dv_r, inv_r2e, rho_a, rho_b);
-                let w = -(pf + vf) * f;
-                s.ax[j] += w * rx;
-                s.ay[j] += w * ry;
-                s.az[j] += w * rz;
+                if VISC == visc::ARTIFICIAL {
+                    let vf = viscosity::monaghan_factor(c.alpha_c0_h, m, dv_r, inv_r2e, rho_a, rho_b);
+                    let w = -(pf + vf) * f;
+                    s.ax[j] += w * rx;
+                    s.ay[j] += w * ry;
+                    s.az[j] += w * rz;
+                } else {
+                    // A body particle has no SPS stress of its own; its fluid neighbour's counts
+                    // (DualSPHysics does the same). SAFETY: as for `FluidPass`.
+                    let tb = unsafe { *inp.tau.as_ptr().offset(b) };
+                    let dv = [va[0] - vbx, va[1] - vby, va[2] - vbz];
+                    let v = laminar_sps_ace(self.lam.nu4, m, f, [rx, ry, rz], r2, inv_r2e, rho_a, rho_b, dv, tb);
+                    let w = -pf * f;
+                    s.ax[j] += w * rx + v[0];
+                    s.ay[j] += w * ry + v[1];
+                    s.az[j] += w * rz + v[2];
+                }
                 s.visc[j] = s.visc[j].max(viscosity::dt_term(dv_r, inv_r2e));
             }
         }
@@ -481,15 +575,16 @@ impl PairPass for FloatingPass<'_, '_> {
 
 /// A floating-body particle against its fluid neighbours.
 #[inline(always)]
-fn floating_particle<const SCAN: u8>(c: &PairConstants, inp: &InteractionInput, a: usize, nb: &mut Neighbours) -> Sums {
+fn floating_particle<const VISC: u8, const SCAN: u8>(c: &PairConstants, inp: &InteractionInput, a: usize, nb: &mut Neighbours) -> Sums {
     let fl = inp.fields;
-    let mut pass = FloatingPass {
+    let mut pass = FloatingPass::<VISC> {
         c,
         inp,
         va: inp.vel.get(a),
         rho_a: inp.rho[a],
         pr_a: fl.p_over_rho[a],
         inv_ra: fl.inv_rho[a],
+        lam: c.laminar.unwrap_or(NO_LAMINAR),
         s: Lanes::zero(),
     };
     nb.gather::<_, SCAN>(inp.grid, inp.grid.posc.get(a), inp.grid.cell[a], c.kernel.support2, Pad { index: a as u32, r: 0.0 }, &mut pass);

@@ -24,10 +24,11 @@ pub mod particles;
 pub mod simd;
 mod simulation;
 pub mod soa;
+pub mod sps_stress;
 pub mod terms;
 pub mod watchdog;
 
 pub use error::SimError;
-pub use params::{ArtificialViscosity, DensityDiffusion, Dim, Integrator, Params, Settings};
+pub use params::{ArtificialViscosity, DensityDiffusion, Dim, Integrator, LaminarSps, Params, Settings, Viscosity};
 pub use particles::{ParticleKind, Particles};
 pub use simulation::{ObjectInfo, SimState, Simulation, Stats};

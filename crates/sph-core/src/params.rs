@@ -43,6 +43,29 @@ pub struct ArtificialViscosity {
     pub boundary_factor: f64,
 }
 
+/// Laminar viscosity (Lo & Shao 2002) with the SPS turbulence closure (Dalrymple & Rogers 2006),
+/// DualSPHysics' `ViscoTreatment = 2`: the kinematic viscosity, and the factor applied to it
+/// against boundary particles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LaminarSps {
+    /// Kinematic viscosity ν, m²/s (water at 20 °C: 1.0e-6).
+    pub nu: f64,
+    pub boundary_factor: f64,
+}
+
+/// The viscous term of the momentum equation (PHYSICS.md, "Momentum").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Viscosity {
+    Artificial(ArtificialViscosity),
+    LaminarSps(LaminarSps),
+}
+
+impl From<ArtificialViscosity> for Viscosity {
+    fn from(v: ArtificialViscosity) -> Self {
+        Viscosity::Artificial(v)
+    }
+}
+
 /// What a case states; [`Params::new`] derives the rest.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
@@ -69,7 +92,7 @@ pub struct Settings {
     pub dt_fixed: Option<f64>,
     /// Lower clamp of the variable time step, s (0.05·h/c0 when `None`).
     pub dt_min: Option<f64>,
-    pub viscosity: ArtificialViscosity,
+    pub viscosity: Viscosity,
     pub diffusion: DensityDiffusion,
     pub integrator: Integrator,
     /// A fluid particle whose density leaves [rho_min, rho_max] (kg/m³) is removed.

@@ -16,6 +16,7 @@ use crate::integrate::UpdateConstants;
 use crate::interaction::{self, InteractionInput, PairConstants, Rates, StageFields};
 use crate::measure::forces::{self, ObjectForce};
 use crate::measure::gauges::MeasureContext;
+use crate::sps_stress;
 use crate::neighbours::CellGrid;
 use crate::params::{Integrator, Params};
 use crate::particles::{ParticleKind, Particles, PermuteScratch};
@@ -119,6 +120,9 @@ pub struct Simulation {
     grid: CellGrid,
     rates: Rates,
     fields: StageFields,
+    /// τ/ρ² of each particle under laminar + SPS (`sps_stress.rs`), in the current sorted order
+    /// after each interaction and each [`Simulation::refresh`]; empty otherwise.
+    sps_tau: Vec<[f32; 6]>,
     flags: Vec<u8>,
     symplectic: SymplecticState,
     verlet: VerletState,
@@ -196,6 +200,7 @@ impl Simulation {
             grid,
             rates: Rates::default(),
             fields: StageFields::default(),
+            sps_tau: Vec::new(),
             flags: vec![0; n],
             symplectic: SymplecticState::default(),
             verlet,
@@ -259,7 +264,7 @@ impl Simulation {
         v(&p.id) + v(&p.kind) + v(&p.object) + s(&p.pos) + s(&p.vel) + v(&p.rho)
             + g.memory_bytes()
             + s(&self.rates.ace) + v(&self.rates.arc) + v(&self.rates.visc_dt)
-            + self.fields.memory_bytes() + v(&self.flags)
+            + self.fields.memory_bytes() + 24 * self.sps_tau.capacity() + v(&self.flags)
             + s(&self.symplectic.pos_pre) + s(&self.symplectic.vel_pre) + v(&self.symplectic.rho_pre)
             + s(&self.verlet.vel_m1) + v(&self.verlet.rho_m1) + s(&self.verlet.pos_start)
             + self.rest.memory_bytes()
@@ -483,7 +488,13 @@ impl Simulation {
     /// Bring the grid up to date with the positions (removing flagged particles). Call before
     /// reading [`Simulation::particles`] for output or measurements.
     pub fn refresh(&mut self) -> Result<(), SimError> {
-        self.rebuild(false)
+        let moved = self.stale;
+        self.rebuild(false)?;
+        if moved && self.pair.laminar.is_some() {
+            // The wall-force measure reads the fluid's SPS stresses in this order.
+            self.stage_fields(crate::simd::level());
+        }
+        Ok(())
     }
 
     /// The time step the next step would take from the current state (runs one interaction;
@@ -635,16 +646,33 @@ impl Simulation {
     /// Run the interaction pass on the current state with a chosen instruction level, leaving
     /// the result in [`Simulation::rates`] (for tests and benchmarks of the vector paths).
     pub fn interact_at(&mut self, level: crate::simd::SimdLevel) {
-        let on = self.any_mdbc.then_some(&self.mdbc.on[..]);
-        self.fields.compute(&self.eos, &self.particles, &self.conditions, on);
+        self.stage_fields(level);
         let input = InteractionInput {
             grid: &self.grid,
             kind: &self.particles.kind,
             vel: &self.particles.vel,
             rho: &self.particles.rho,
             fields: &self.fields,
+            tau: &self.sps_tau,
         };
         interaction::compute_at(level, &self.pair, &input, &mut self.rates);
+    }
+
+    /// The per-particle fields of the current state, and under laminar + SPS the SPS stresses.
+    fn stage_fields(&mut self, level: crate::simd::SimdLevel) {
+        let on = self.any_mdbc.then_some(&self.mdbc.on[..]);
+        self.fields.compute(&self.eos, &self.particles, &self.conditions, on);
+        if let Some(lam) = self.pair.laminar {
+            let input = InteractionInput {
+                grid: &self.grid,
+                kind: &self.particles.kind,
+                vel: &self.particles.vel,
+                rho: &self.particles.rho,
+                fields: &self.fields,
+                tau: &[],
+            };
+            sps_stress::compute_at(level, &self.pair, &lam.sps, &input, &mut self.sps_tau);
+        }
     }
 
     fn choose_dt(&self) -> Result<DtReport, SimError> {
@@ -723,7 +751,7 @@ impl Simulation {
     pub fn force_on(&self, object: u16, region: Option<([f64; 3], [f64; 3])>) -> ObjectForce {
         let on = matches!(self.conditions[object as usize], BoundaryCondition::Mdbc(_)).then_some(&self.mdbc.on[..]);
         let select = forces::Selection { object, region, rest: &self.rest, mdbc_on: on };
-        forces::on_object(&self.pair, &self.eos, &self.grid, &self.particles, &select)
+        forces::on_object(&self.pair, &self.eos, &self.grid, &self.particles, &self.sps_tau, &select)
     }
 
     /// The rest-frame data of the boundary particles (indexed by id).
@@ -734,6 +762,12 @@ impl Simulation {
     /// The pose of each object now.
     pub fn poses(&self) -> &[Pose] {
         &self.poses
+    }
+
+    /// τ/ρ² of each particle (sorted order, `terms/sps.rs` convention) from the last interaction
+    /// or [`Simulation::refresh`] under laminar + SPS; empty otherwise.
+    pub fn sps_stress(&self) -> &[[f32; 6]] {
+        &self.sps_tau
     }
 
     /// The last mDBC pass's results (sorted order; meaningful for mDBC particles only).

@@ -1,5 +1,6 @@
 //! Momentum conservation: pair forces are antisymmetric, in free space over many steps and
-//! against closed walls at one instant (the wall force is the exact reaction).
+//! against closed walls at one instant (the wall force is the exact reaction), under the
+//! artificial viscosity and under laminar + SPS.
 
 use sph_core::boundary::BoundaryCondition;
 use sph_core::geometry::{Face, Lattice, SceneBuilder};
@@ -29,7 +30,7 @@ fn settings(dp: f64, dim: Dim, min: [f64; 3], max: [f64; 3]) -> Settings {
         cfl: 0.2,
         dt_fixed: None,
         dt_min: None,
-        viscosity: ArtificialViscosity { alpha: 0.05, boundary_factor: 1.0 },
+        viscosity: ArtificialViscosity { alpha: 0.05, boundary_factor: 1.0 }.into(),
         diffusion: DensityDiffusion::Molteni { delta: 0.1 },
         integrator: Integrator::Symplectic,
         rho_min: 700.0,
@@ -38,6 +39,11 @@ fn settings(dp: f64, dim: Dim, min: [f64; 3], max: [f64; 3]) -> Settings {
         domain_min: min,
         domain_max: max,
     }
+}
+
+/// Both viscous terms; ν = 1e-3 m²/s so that the laminar term is not negligible beside pressure.
+fn viscosities() -> [Viscosity; 2] {
+    [ArtificialViscosity { alpha: 0.05, boundary_factor: 1.0 }.into(), Viscosity::LaminarSps(LaminarSps { nu: 1.0e-3, boundary_factor: 1.0 })]
 }
 
 fn momentum(sim: &Simulation) -> ([f64; 3], f64) {
@@ -60,6 +66,12 @@ fn momentum(sim: &Simulation) -> ([f64; 3], f64) {
 
 #[test]
 fn free_blob_conserves_momentum_over_200_steps() {
+    for visc in viscosities() {
+        free_blob(visc);
+    }
+}
+
+fn free_blob(visc: Viscosity) {
     let dp = 0.01;
     let lat = Lattice::new(dp, Dim::Three);
     let mut scene = SceneBuilder::new(lat);
@@ -70,7 +82,7 @@ fn free_blob_conserves_momentum_over_200_steps() {
         sc.particles.vel.set(i, [0, 1, 2].map(|_| (rng.next() - 0.5) as f32));
         sc.particles.rho[i] = 1000.0 + 5.0 * rng.next() as f32;
     }
-    let s = settings(dp, Dim::Three, [-1.0; 3], [1.0; 3]);
+    let s = Settings { viscosity: visc, ..settings(dp, Dim::Three, [-1.0; 3], [1.0; 3]) };
     let mut sim = Simulation::new(Params::new(s), sc.particles, sc.objects, sc.rest).unwrap();
     let (p0, scale) = momentum(&sim);
     for _ in 0..200 {
@@ -78,7 +90,7 @@ fn free_blob_conserves_momentum_over_200_steps() {
     }
     let (p1, _) = momentum(&sim);
     let drift = ((p1[0] - p0[0]).powi(2) + (p1[1] - p0[1]).powi(2) + (p1[2] - p0[2]).powi(2)).sqrt();
-    assert!(drift < 2e-5 * scale, "momentum drift {drift:e} against Σm|v| = {scale:e}");
+    assert!(drift < 2e-5 * scale, "{visc:?}: momentum drift {drift:e} against Σm|v| = {scale:e}");
     // The blob did interact: velocities changed substantially.
     let (_, scale1) = momentum(&sim);
     assert!((scale1 - scale).abs() > 1e-3 * scale, "Σm|v| {scale} → {scale1}: no interaction?");
@@ -86,7 +98,10 @@ fn free_blob_conserves_momentum_over_200_steps() {
 
 #[test]
 fn wall_force_is_the_reaction_of_the_fluid_acceleration() {
-    for dim in [Dim::Two, Dim::Three] {
+    // With every density at ρ0 no particle has pressure: what the walls feel is the viscous
+    // reaction alone.
+    let cases = [Dim::Two, Dim::Three].into_iter().flat_map(|d| viscosities().map(move |v| [(d, v, false), (d, v, true)])).flatten();
+    for (dim, visc, uniform) in cases {
         let dp = 0.01;
         let lat = Lattice::new(dp, dim);
         let inner = lat.voxel_box([0.0; 3], [0.15, 0.1, 0.1]);
@@ -98,9 +113,9 @@ fn wall_force_is_the_reaction_of_the_fluid_acceleration() {
             if sc.particles.kind[i] == ParticleKind::Fluid {
                 sc.particles.vel.set(i, [0, 1, 2].map(|k| if dim == Dim::Two && k == 1 { 0.0 } else { (rng.next() - 0.5) as f32 }));
             }
-            sc.particles.rho[i] = 1000.0 + 8.0 * rng.next() as f32;
+            sc.particles.rho[i] = 1000.0 + if uniform { 0.0 } else { 8.0 * rng.next() as f32 };
         }
-        let s = settings(dp, dim, [-0.1; 3], [0.3; 3]);
+        let s = Settings { viscosity: visc, ..settings(dp, dim, [-0.1; 3], [0.3; 3]) };
         let mut sim = Simulation::new(Params::new(s), sc.particles, sc.objects, sc.rest).unwrap();
         sim.next_dt().unwrap();
         let p = sim.particles();
@@ -120,9 +135,12 @@ fn wall_force_is_the_reaction_of_the_fluid_acceleration() {
         let f = sim.force_on(1, None);
         let wall: Vec<f64> = (0..3).map(|k| f.pressure[k] + f.viscous[k]).collect();
         let wall_mag = (wall[0].powi(2) + wall[1].powi(2) + wall[2].powi(2)).sqrt();
-        assert!(wall_mag > 1e-3 * scale, "{dim:?}: the walls must feel a force ({wall_mag:e})");
+        assert!(wall_mag > 1e-3 * scale, "{dim:?} {visc:?}: the walls must feel a force ({wall_mag:e})");
+        if uniform {
+            assert!(f.pressure.iter().all(|&v| v == 0.0), "{dim:?} {visc:?}: no pressure at ρ0, got {:?}", f.pressure);
+        }
         for k in 0..3 {
-            assert!((fluid[k] + wall[k]).abs() < 1e-5 * scale, "{dim:?} axis {k}: Σ m a_fluid = {:e}, wall force = {:e}", fluid[k], wall[k]);
+            assert!((fluid[k] + wall[k]).abs() < 1e-5 * scale, "{dim:?} {visc:?} uniform density {uniform} axis {k}: Σ m a_fluid = {:e}, wall force = {:e}", fluid[k], wall[k]);
         }
     }
 }

@@ -26,7 +26,7 @@ fn slab(z0: f64, z1: f64) -> Simulation {
         cfl: 0.2,
         dt_fixed: None,
         dt_min: None,
-        viscosity: ArtificialViscosity { alpha: 0.01, boundary_factor: 1.0 },
+        viscosity: ArtificialViscosity { alpha: 0.01, boundary_factor: 1.0 }.into(),
         diffusion: DensityDiffusion::None,
         integrator: Integrator::Symplectic,
         rho_min: 700.0,

@@ -30,10 +30,14 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn steps_allocate_nothing_once_warm() {
-    for (integrator, boundary) in [
-        (Integrator::Symplectic, BoundaryCondition::Dbc),
-        (Integrator::Verlet { euler_every: 40 }, BoundaryCondition::Dbc),
-        (Integrator::Symplectic, BoundaryCondition::Mdbc(sph_core::boundary::Slip::Vel0)),
+    let artificial: Viscosity = ArtificialViscosity { alpha: 0.01, boundary_factor: 1.0 }.into();
+    let laminar = Viscosity::LaminarSps(LaminarSps { nu: 1.0e-6, boundary_factor: 1.0 });
+    let vel0 = BoundaryCondition::Mdbc(sph_core::boundary::Slip::Vel0);
+    for (integrator, boundary, viscosity) in [
+        (Integrator::Symplectic, BoundaryCondition::Dbc, artificial),
+        (Integrator::Verlet { euler_every: 40 }, BoundaryCondition::Dbc, artificial),
+        (Integrator::Symplectic, vel0, artificial),
+        (Integrator::Symplectic, vel0, laminar),
     ] {
         let dp = 0.01;
         let lat = Lattice::new(dp, Dim::Three);
@@ -60,7 +64,7 @@ fn steps_allocate_nothing_once_warm() {
             cfl: 0.2,
             dt_fixed: None,
             dt_min: None,
-            viscosity: ArtificialViscosity { alpha: 0.01, boundary_factor: 1.0 },
+            viscosity,
             diffusion: DensityDiffusion::Molteni { delta: 0.1 },
             integrator,
             rho_min: 700.0,
@@ -81,6 +85,6 @@ fn steps_allocate_nothing_once_warm() {
             }
             ALLOCATIONS.load(Ordering::Relaxed) - before
         });
-        assert_eq!(during, 0, "{integrator:?} {boundary:?}: {during} allocations in 50 warm steps");
+        assert_eq!(during, 0, "{integrator:?} {boundary:?} {viscosity:?}: {during} allocations in 50 warm steps");
     }
 }

@@ -6,7 +6,7 @@ use sph_core::geometry::{Face, Lattice, SceneBuilder};
 use sph_core::simd::{self, SimdLevel};
 use sph_core::*;
 
-fn dam_break(dim: Dim, diffusion: DensityDiffusion, boundary: BoundaryCondition) -> Simulation {
+fn dam_break(dim: Dim, diffusion: DensityDiffusion, boundary: BoundaryCondition, viscosity: Viscosity) -> Simulation {
     let dp = 0.01;
     let lat = Lattice::new(dp, dim);
     let tank = lat.voxel_box([0.0; 3], [0.4, 0.1, 0.25]);
@@ -28,7 +28,7 @@ fn dam_break(dim: Dim, diffusion: DensityDiffusion, boundary: BoundaryCondition)
         cfl: 0.2,
         dt_fixed: None,
         dt_min: None,
-        viscosity: ArtificialViscosity { alpha: 0.01, boundary_factor: 0.5 },
+        viscosity,
         diffusion,
         integrator: Integrator::Symplectic,
         rho_min: 700.0,
@@ -45,18 +45,24 @@ fn vector_paths_match_the_baseline() {
     let best = simd::level();
     println!("this CPU: {best:?}");
     for dim in [Dim::Two, Dim::Three] {
-        for (ddt, bc) in [
-            (DensityDiffusion::Molteni { delta: 0.1 }, BoundaryCondition::Dbc),
-            (DensityDiffusion::Fourtakas { delta: 0.1 }, BoundaryCondition::Dbc),
-            (DensityDiffusion::Fourtakas { delta: 0.1 }, BoundaryCondition::Mdbc(sph_core::boundary::Slip::NoSlip)),
+        let artificial: Viscosity = ArtificialViscosity { alpha: 0.01, boundary_factor: 0.5 }.into();
+        let laminar = Viscosity::LaminarSps(LaminarSps { nu: 1.0e-6, boundary_factor: 1.0 });
+        let noslip = BoundaryCondition::Mdbc(sph_core::boundary::Slip::NoSlip);
+        for (ddt, bc, visc) in [
+            (DensityDiffusion::Molteni { delta: 0.1 }, BoundaryCondition::Dbc, artificial),
+            (DensityDiffusion::Fourtakas { delta: 0.1 }, BoundaryCondition::Dbc, artificial),
+            (DensityDiffusion::Fourtakas { delta: 0.1 }, noslip, artificial),
+            (DensityDiffusion::Fourtakas { delta: 0.1 }, noslip, laminar),
+            (DensityDiffusion::Molteni { delta: 0.1 }, BoundaryCondition::Dbc, laminar),
         ] {
-            let mut sim = dam_break(dim, ddt, bc);
+            let mut sim = dam_break(dim, ddt, bc, visc);
             for _ in 0..60 {
                 sim.step().unwrap();
             }
             sim.refresh().unwrap();
             sim.interact_at(SimdLevel::Baseline);
             let base = sim.rates().clone();
+            let base_tau = sim.sps_stress().to_vec();
             let amax = base.ace.x.iter().chain(&base.ace.z).fold(0.0f32, |m, v| m.max(v.abs()));
             let rmax = base.arc.iter().fold(0.0f32, |m, v| m.max(v.abs()));
             assert!(amax > 1.0 && rmax > 1.0, "a flowing state ({amax}, {rmax})");
@@ -70,7 +76,16 @@ fn vector_paths_match_the_baseline() {
                     assert!((r.arc[i] - base.arc[i]).abs() <= 2e-5 * rmax, "{dim:?} {level:?} particle {i}: arc {} vs {}", r.arc[i], base.arc[i]);
                     assert!((r.visc_dt[i] - base.visc_dt[i]).abs() <= 1e-5 * base.visc_dt[i].abs().max(1.0));
                 }
-                println!("{dim:?} {ddt:?} {bc:?}: {level:?} matches the baseline");
+                let tau = sim.sps_stress();
+                assert_eq!(tau.len(), base_tau.len());
+                let tmax = base_tau.iter().flatten().fold(0.0f32, |m, v| m.max(v.abs()));
+                assert!(base_tau.is_empty() || tmax > 0.0, "a flowing state has SPS stress");
+                for (i, (a, b)) in tau.iter().zip(&base_tau).enumerate() {
+                    for k in 0..6 {
+                        assert!((a[k] - b[k]).abs() <= 2e-5 * tmax, "{dim:?} {level:?} particle {i}: tau[{k}] {} vs {}", a[k], b[k]);
+                    }
+                }
+                println!("{dim:?} {ddt:?} {bc:?} {visc:?}: {level:?} matches the baseline");
             }
         }
     }

@@ -31,7 +31,7 @@ use sph_core::boundary::{BoundaryCondition, RestFrame, Slip};
 use sph_core::eos::Tait;
 use sph_core::neighbours::GridShape;
 use sph_core::soa::Soa3;
-use sph_core::{Dim, Integrator, ObjectInfo, ParticleKind, Params, Particles, SimError};
+use sph_core::{Dim, Integrator, ObjectInfo, ParticleKind, Params, Particles, SimError, Viscosity};
 use wgpu::util::DeviceExt;
 
 /// Highest particle id (the id shares its word with the particle code).
@@ -893,6 +893,9 @@ fn validate(params: &Params, particles: &Particles, objects: &[ObjectInfo], rest
     }
     if let Integrator::Verlet { .. } = s.integrator {
         return Err(GpuError::Unsupported("the gpu backend runs the symplectic integrator only".into()));
+    }
+    if let Viscosity::LaminarSps(_) = s.viscosity {
+        return Err(GpuError::Unsupported("the gpu backend runs the artificial viscosity only (formulation.viscosity = \"artificial\"); laminar_sps runs on the cpu".into()));
     }
     let n = particles.len();
     let mut seen = vec![false; n];

@@ -1,21 +1,22 @@
 //! Fluid force on a boundary object (PHYSICS.md, "Measurement"):
 //! F = Σ_{b ∈ object} −m_b Σ_f m_f (P_b + P_f)/(ρ_b ρ_f) ∇_bW_bf, the exact reaction of the
-//! pressure term the fluid feels from the object; the artificial-viscosity reaction is returned
-//! beside it. In 2D the force is per metre of depth (N/m).
+//! pressure term the fluid feels from the object; the viscous reaction (artificial viscosity, or
+//! laminar + the fluid's SPS stress) is returned beside it. In 2D the force is per metre of depth
+//! (N/m).
 
 use crate::boundary::RestFrame;
 use crate::interaction::PairConstants;
 use crate::neighbours::CellGrid;
 use crate::particles::Particles;
 use crate::eos::Tait;
-use crate::terms::{momentum, viscosity};
+use crate::terms::{laminar, momentum, viscosity};
 
 /// Force on one object, N (N/m in 2D).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ObjectForce {
     /// Pressure part.
     pub pressure: [f64; 3],
-    /// Artificial-viscosity part.
+    /// Viscous part (artificial, or laminar + SPS).
     pub viscous: [f64; 3],
 }
 
@@ -42,8 +43,9 @@ impl Selection<'_> {
     }
 }
 
-/// The fluid force on the selected boundary particles.
-pub fn on_object(c: &PairConstants, eos: &Tait, grid: &CellGrid, p: &Particles, select: &Selection) -> ObjectForce {
+/// The fluid force on the selected boundary particles. `tau`: the fluid's τ/ρ² of this sorted
+/// order under laminar + SPS (`sps_stress.rs`), empty otherwise.
+pub fn on_object(c: &PairConstants, eos: &Tait, grid: &CellGrid, p: &Particles, tau: &[[f32; 6]], select: &Selection) -> ObjectForce {
     let mut out = ObjectForce::default();
     let m = c.mass;
     for a in 0..p.len() {
@@ -67,10 +69,27 @@ pub fn on_object(c: &PairConstants, eos: &Tait, grid: &CellGrid, p: &Particles, 
                 let vb = p.vel.get(b);
                 let dv_r = (va[0] - vb[0]) * r[0] + (va[1] - vb[1]) * r[1] + (va[2] - vb[2]) * r[2];
                 let pf = momentum::pressure_factor(m, p_a / rho_a, eos.pressure(rho_b) / rho_b, 1.0 / rho_a, 1.0 / rho_b);
-                let vf = viscosity::monaghan_factor(c.alpha_c0_h_bound, m, dv_r, 1.0 / (r2 + c.eta2), rho_a, rho_b);
                 for k in 0..3 {
                     fp[k] -= (m * pf * f * r[k]) as f64;
-                    fv[k] -= (m * vf * f * r[k]) as f64;
+                }
+                if let Some(lam) = c.laminar {
+                    // −(what fluid b feels from a): m_a [laminar factor · v_ab + m_b τ_b/ρ_b² · ∇_aW_ab].
+                    let lf = laminar::factor(lam.nu4_bound, m, f * r2, 1.0 / (r2 + c.eta2), rho_a, rho_b);
+                    let t = tau[b];
+                    let g = [m * f * r[0], m * f * r[1], m * f * r[2]];
+                    let s = [
+                        t[0] * g[0] + t[1] * g[1] + t[2] * g[2],
+                        t[1] * g[0] + t[3] * g[1] + t[4] * g[2],
+                        t[2] * g[0] + t[4] * g[1] + t[5] * g[2],
+                    ];
+                    for k in 0..3 {
+                        fv[k] += (m * (lf * (va[k] - vb[k]) + s[k])) as f64;
+                    }
+                } else {
+                    let vf = viscosity::monaghan_factor(c.alpha_c0_h_bound, m, dv_r, 1.0 / (r2 + c.eta2), rho_a, rho_b);
+                    for k in 0..3 {
+                        fv[k] -= (m * vf * f * r[k]) as f64;
+                    }
                 }
             }
         });

@@ -102,7 +102,7 @@ fn dam_break_built(dim: Dim, diffusion: DensityDiffusion, walls: BoundaryConditi
         cfl: 0.2,
         dt_fixed: None,
         dt_min: None,
-        viscosity: ArtificialViscosity { alpha: 0.01, boundary_factor: 1.0 },
+        viscosity: ArtificialViscosity { alpha: 0.01, boundary_factor: 1.0 }.into(),
         diffusion,
         integrator: Integrator::Symplectic,
         rho_min: 700.0,
