@@ -111,3 +111,25 @@ fn a_linear_shear_feels_no_laminar_force_and_the_smagorinsky_stress() {
     // lattice sum of coefh 1); ν_t squares it on the xz component.
     assert!(worst_xz < 0.03 && worst_diag < 0.03, "xz {worst_xz}, diagonal {worst_diag}");
 }
+
+#[test]
+fn the_sps_stress_of_a_parabolic_shear_accelerates_as_its_divergence() {
+    // u = A z²: ν_t = (C_s Δ)² |2Az|, τ_xz/ρ² = ν_t·2Az/ρ, and ∂(τ_xz/ρ)/∂z = 8 (C_s Δ)² A² z:
+    // the SPS force adds to the laminar one (a sign error would make it anti-diffusive). ν is
+    // tiny so that the laminar part (2νA) is below 1e-5 of it.
+    let (nu, a) = (1.0e-9, 100.0);
+    let sim = block(nu, |x| [(a * x[2] * x[2]) as f32, 0.0, 0.0]);
+    let delta = DP / 2f64.sqrt();
+    let smag = (0.12 * delta).powi(2);
+    let p = sim.particles();
+    let r = sim.rates();
+    let mut worst = 0.0f64;
+    let inner = interior(&sim);
+    for &i in &inner {
+        let z = p.pos.get(i)[2];
+        let want = 8.0 * smag * a * a * z + 2.0 * nu * a;
+        worst = worst.max((r.ace.get(i)[0] as f64 - want).abs() / want);
+    }
+    println!("SPS divergence of the parabolic shear: worst {:.2} % over {} particles", 100.0 * worst, inner.len());
+    assert!(worst < 0.05, "the SPS force is off its divergence by {:.2} %", 100.0 * worst);
+}
