@@ -319,6 +319,22 @@ impl Lanes {
     fn zero() -> Self {
         Lanes { ax: [0.0; L], ay: [0.0; L], az: [0.0; L], cont: [0.0; L], ddt: [0.0; L], visc: [0.0; L], bound: [0.0; L] }
     }
+
+    /// Lane j's acceleration += w·r_ab (w: the factor of r_ab, 1/s²).
+    #[inline(always)]
+    fn add_ace(&mut self, j: usize, w: f32, r: [f32; 3]) {
+        self.ax[j] += w * r[0];
+        self.ay[j] += w * r[1];
+        self.az[j] += w * r[2];
+    }
+
+    /// Lane j's acceleration += w·r_ab + v (v in m/s²).
+    #[inline(always)]
+    fn add_ace_plus(&mut self, j: usize, w: f32, r: [f32; 3], v: [f32; 3]) {
+        self.ax[j] += w * r[0] + v[0];
+        self.ay[j] += w * r[1] + v[1];
+        self.az[j] += w * r[2] + v[2];
+    }
 }
 
 #[inline(always)]
@@ -401,10 +417,7 @@ impl<const DDT: u8, const VISC: u8> PairPass for FluidPass<'_, '_, DDT, VISC> {
                 if VISC == visc::ARTIFICIAL {
                     let alpha = c.alpha_c0_h + is_b * (c.alpha_c0_h_bound - c.alpha_c0_h);
                     let vf = viscosity::monaghan_factor(alpha, m, dv_r, inv_r2e, rho_a, rho_b);
-                    let w = -(pf + vf) * f;
-                    s.ax[j] += w * rx;
-                    s.ay[j] += w * ry;
-                    s.az[j] += w * rz;
+                    s.add_ace(j, -(pf + vf) * f, [rx, ry, rz]);
                 } else {
                     // SAFETY: `tau` has one entry per particle (asserted by `compute_at`).
                     let tb = unsafe { *inp.tau.as_ptr().offset(b) };
@@ -414,10 +427,7 @@ impl<const DDT: u8, const VISC: u8> PairPass for FluidPass<'_, '_, DDT, VISC> {
                     let nu4 = lam.nu4 + is_b * (lam.nu4_bound - lam.nu4);
                     let dv = [va[0] - vbx, va[1] - vby, va[2] - vbz];
                     let v = laminar_sps_ace(nu4, m, f, [rx, ry, rz], r2, inv_r2e, rho_a, rho_b, dv, t);
-                    let w = -pf * f;
-                    s.ax[j] += w * rx + v[0];
-                    s.ay[j] += w * ry + v[1];
-                    s.az[j] += w * rz + v[2];
+                    s.add_ace_plus(j, -pf * f, [rx, ry, rz], v);
                 }
                 s.visc[j] = s.visc[j].max(on * viscosity::dt_term(dv_r, inv_r2e));
                 s.bound[j] = s.bound[j].max(is_dbc);
@@ -552,20 +562,14 @@ impl<const VISC: u8> PairPass for FloatingPass<'_, '_, VISC> {
                 let pf = momentum::pressure_factor(m, pr_a, pr_b, inv_ra, inv_rb);
                 if VISC == visc::ARTIFICIAL {
                     let vf = viscosity::monaghan_factor(c.alpha_c0_h, m, dv_r, inv_r2e, rho_a, rho_b);
-                    let w = -(pf + vf) * f;
-                    s.ax[j] += w * rx;
-                    s.ay[j] += w * ry;
-                    s.az[j] += w * rz;
+                    s.add_ace(j, -(pf + vf) * f, [rx, ry, rz]);
                 } else {
                     // A body particle has no SPS stress of its own; its fluid neighbour's counts
                     // (DualSPHysics does the same). SAFETY: as for `FluidPass`.
                     let tb = unsafe { *inp.tau.as_ptr().offset(b) };
                     let dv = [va[0] - vbx, va[1] - vby, va[2] - vbz];
                     let v = laminar_sps_ace(self.lam.nu4, m, f, [rx, ry, rz], r2, inv_r2e, rho_a, rho_b, dv, tb);
-                    let w = -pf * f;
-                    s.ax[j] += w * rx + v[0];
-                    s.ay[j] += w * ry + v[1];
-                    s.az[j] += w * rz + v[2];
+                    s.add_ace_plus(j, -pf * f, [rx, ry, rz], v);
                 }
                 s.visc[j] = s.visc[j].max(viscosity::dt_term(dv_r, inv_r2e));
             }

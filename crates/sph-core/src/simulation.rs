@@ -647,14 +647,7 @@ impl Simulation {
     /// the result in [`Simulation::rates`] (for tests and benchmarks of the vector paths).
     pub fn interact_at(&mut self, level: crate::simd::SimdLevel) {
         self.stage_fields(level);
-        let input = InteractionInput {
-            grid: &self.grid,
-            kind: &self.particles.kind,
-            vel: &self.particles.vel,
-            rho: &self.particles.rho,
-            fields: &self.fields,
-            tau: &self.sps_tau,
-        };
+        let input = interaction_input(&self.grid, &self.particles, &self.fields, &self.sps_tau);
         interaction::compute_at(level, &self.pair, &input, &mut self.rates);
     }
 
@@ -663,14 +656,7 @@ impl Simulation {
         let on = self.any_mdbc.then_some(&self.mdbc.on[..]);
         self.fields.compute(&self.eos, &self.particles, &self.conditions, on);
         if let Some(lam) = self.pair.laminar {
-            let input = InteractionInput {
-                grid: &self.grid,
-                kind: &self.particles.kind,
-                vel: &self.particles.vel,
-                rho: &self.particles.rho,
-                fields: &self.fields,
-                tau: &[],
-            };
+            let input = interaction_input(&self.grid, &self.particles, &self.fields, &[]);
             sps_stress::compute_at(level, &self.pair, &lam.sps, &input, &mut self.sps_tau);
         }
     }
@@ -779,4 +765,9 @@ impl Simulation {
     pub fn index_of(&self, id: u32) -> Option<usize> {
         self.particles.id.iter().position(|&v| v == id)
     }
+}
+
+/// What the pair passes read of the current state.
+fn interaction_input<'a>(grid: &'a CellGrid, p: &'a Particles, fields: &'a StageFields, tau: &'a [[f32; 6]]) -> InteractionInput<'a> {
+    InteractionInput { grid, kind: &p.kind, vel: &p.vel, rho: &p.rho, fields, tau }
 }
