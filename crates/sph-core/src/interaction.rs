@@ -28,7 +28,7 @@ use crate::simd::{self, SimdLevel};
 use crate::soa::Soa3;
 use crate::terms::density_diffusion::{fourtakas_pair, molteni_pair, Hydrostatic};
 use crate::terms::sps::SpsConstants;
-use crate::terms::{continuity, laminar, momentum, viscosity};
+use crate::terms::{continuity, momentum, sps, viscosity};
 use rayon::prelude::*;
 
 /// Constants of the pair terms in `f32`, derived once from [`Params`].
@@ -361,20 +361,6 @@ struct FluidPass<'a, 'b, const DDT: u8, const VISC: u8> {
     s: Lanes,
 }
 
-/// The laminar + SPS acceleration of a on b's account (`terms/laminar.rs`, `terms/sps.rs`):
-/// the laminar factor times v_ab plus m_b (τ_a/ρ_a² + τ_b/ρ_b²)·∇_aW_ab, m/s².
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn laminar_sps_ace(nu4: f32, m: f32, f: f32, r: [f32; 3], r2: f32, inv_r2e: f32, rho_a: f32, rho_b: f32, dv: [f32; 3], t: [f32; 6]) -> [f32; 3] {
-    let lf = laminar::factor(nu4, m, f * r2, inv_r2e, rho_a, rho_b);
-    let (gx, gy, gz) = (m * f * r[0], m * f * r[1], m * f * r[2]);
-    [
-        lf * dv[0] + t[0] * gx + t[1] * gy + t[2] * gz,
-        lf * dv[1] + t[1] * gx + t[3] * gy + t[4] * gz,
-        lf * dv[2] + t[2] * gx + t[4] * gy + t[5] * gz,
-    ]
-}
-
 impl<const DDT: u8, const VISC: u8> PairPass for FluidPass<'_, '_, DDT, VISC> {
     const FLUID_ONLY: bool = false;
 
@@ -426,7 +412,7 @@ impl<const DDT: u8, const VISC: u8> PairPass for FluidPass<'_, '_, DDT, VISC> {
                     let lam = &self.lam;
                     let nu4 = lam.nu4 + is_b * (lam.nu4_bound - lam.nu4);
                     let dv = [va[0] - vbx, va[1] - vby, va[2] - vbz];
-                    let v = laminar_sps_ace(nu4, m, f, [rx, ry, rz], r2, inv_r2e, rho_a, rho_b, dv, t);
+                    let v = sps::pair_acceleration(nu4, m, f, [rx, ry, rz], r2, inv_r2e, rho_a, rho_b, dv, t);
                     s.add_ace_plus(j, -pf * f, [rx, ry, rz], v);
                 }
                 s.visc[j] = s.visc[j].max(on * viscosity::dt_term(dv_r, inv_r2e));
@@ -568,7 +554,7 @@ impl<const VISC: u8> PairPass for FloatingPass<'_, '_, VISC> {
                     // (DualSPHysics does the same). SAFETY: as for `FluidPass`.
                     let tb = unsafe { *inp.tau.as_ptr().offset(b) };
                     let dv = [va[0] - vbx, va[1] - vby, va[2] - vbz];
-                    let v = laminar_sps_ace(self.lam.nu4, m, f, [rx, ry, rz], r2, inv_r2e, rho_a, rho_b, dv, tb);
+                    let v = sps::pair_acceleration(self.lam.nu4, m, f, [rx, ry, rz], r2, inv_r2e, rho_a, rho_b, dv, tb);
                     s.add_ace_plus(j, -pf * f, [rx, ry, rz], v);
                 }
                 s.visc[j] = s.visc[j].max(viscosity::dt_term(dv_r, inv_r2e));

@@ -123,6 +123,9 @@ pub struct Simulation {
     /// τ/ρ² of each particle under laminar + SPS (`sps_stress.rs`), in the current sorted order
     /// after each interaction and each [`Simulation::refresh`]; empty otherwise.
     sps_tau: Vec<[f32; 6]>,
+    /// The instruction level `sps_tau` was computed at on the current state; `None` once the
+    /// state has moved (every change of the state makes it stale, and `rebuild` clears this).
+    sps_level: Option<crate::simd::SimdLevel>,
     flags: Vec<u8>,
     symplectic: SymplecticState,
     verlet: VerletState,
@@ -201,6 +204,7 @@ impl Simulation {
             rates: Rates::default(),
             fields: StageFields::default(),
             sps_tau: Vec::new(),
+            sps_level: None,
             flags: vec![0; n],
             symplectic: SymplecticState::default(),
             verlet,
@@ -488,11 +492,12 @@ impl Simulation {
     /// Bring the grid up to date with the positions (removing flagged particles). Call before
     /// reading [`Simulation::particles`] for output or measurements.
     pub fn refresh(&mut self) -> Result<(), SimError> {
-        let moved = self.stale;
         self.rebuild(false)?;
-        if moved && self.pair.laminar.is_some() {
-            // The wall-force measure reads the fluid's SPS stresses in this order.
-            self.stage_fields(crate::simd::level());
+        let level = crate::simd::level();
+        if self.pair.laminar.is_some() && self.sps_level != Some(level) {
+            // The wall-force measure reads the fluid's SPS stresses in this order; the next
+            // interaction reuses them.
+            self.stage_fields(level);
         }
         Ok(())
     }
@@ -511,6 +516,7 @@ impl Simulation {
         if !self.stale {
             return Ok(());
         }
+        self.sps_level = None;
         let (perm, kept) = self.grid.sort(&self.particles.pos, &self.particles.kind, &self.flags);
         for &old in &perm[kept..] {
             let old = old as usize;
@@ -651,13 +657,17 @@ impl Simulation {
         interaction::compute_at(level, &self.pair, &input, &mut self.rates);
     }
 
-    /// The per-particle fields of the current state, and under laminar + SPS the SPS stresses.
+    /// The per-particle fields of the current state, and under laminar + SPS the SPS stresses
+    /// (unless already computed on this state at this level).
     fn stage_fields(&mut self, level: crate::simd::SimdLevel) {
         let on = self.any_mdbc.then_some(&self.mdbc.on[..]);
         self.fields.compute(&self.eos, &self.particles, &self.conditions, on);
         if let Some(lam) = self.pair.laminar {
-            let input = interaction_input(&self.grid, &self.particles, &self.fields, &[]);
-            sps_stress::compute_at(level, &self.pair, &lam.sps, &input, &mut self.sps_tau);
+            if self.sps_level != Some(level) {
+                let input = interaction_input(&self.grid, &self.particles, &self.fields, &[]);
+                sps_stress::compute_at(level, &self.pair, &lam.sps, &input, &mut self.sps_tau);
+                self.sps_level = Some(level);
+            }
         }
     }
 

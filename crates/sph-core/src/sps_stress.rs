@@ -19,13 +19,8 @@ use rayon::prelude::*;
 /// Particles per parallel task.
 const CHUNK: usize = 128;
 
-/// τ/ρ² of every particle (sorted order) into `tau`, with the vector instructions this CPU has.
-/// `inp.tau` is not read.
-pub fn compute(c: &PairConstants, sps: &SpsConstants, inp: &InteractionInput, tau: &mut Vec<[f32; 6]>) {
-    compute_at(simd::level(), c, sps, inp, tau)
-}
-
-/// [`compute`] at a chosen instruction level (a level the CPU lacks falls back to the baseline).
+/// τ/ρ² of every particle (sorted order) into `tau`, with the instructions of `level` (a level
+/// the CPU lacks falls back to the baseline). `inp.tau` is not read.
 pub fn compute_at(level: SimdLevel, c: &PairConstants, sps: &SpsConstants, inp: &InteractionInput, tau: &mut Vec<[f32; 6]>) {
     tau.resize(inp.rho.len(), [0.0; 6]);
     let level = if level > simd::level() { SimdLevel::Baseline } else { level };

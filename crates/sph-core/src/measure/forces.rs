@@ -9,7 +9,7 @@ use crate::interaction::PairConstants;
 use crate::neighbours::CellGrid;
 use crate::particles::Particles;
 use crate::eos::Tait;
-use crate::terms::{laminar, momentum, viscosity};
+use crate::terms::{momentum, sps, viscosity};
 
 /// Force on one object, N (N/m in 2D).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -73,17 +73,12 @@ pub fn on_object(c: &PairConstants, eos: &Tait, grid: &CellGrid, p: &Particles, 
                     fp[k] -= (m * pf * f * r[k]) as f64;
                 }
                 if let Some(lam) = c.laminar {
-                    // −(what fluid b feels from a): m_a [laminar factor · v_ab + m_b τ_b/ρ_b² · ∇_aW_ab].
-                    let lf = laminar::factor(lam.nu4_bound, m, f * r2, 1.0 / (r2 + c.eta2), rho_a, rho_b);
-                    let t = tau[b];
-                    let g = [m * f * r[0], m * f * r[1], m * f * r[2]];
-                    let s = [
-                        t[0] * g[0] + t[1] * g[1] + t[2] * g[2],
-                        t[1] * g[0] + t[3] * g[1] + t[4] * g[2],
-                        t[2] * g[0] + t[4] * g[1] + t[5] * g[2],
-                    ];
+                    // −(what fluid b feels from a) = m_a · (the pair acceleration of a on b's
+                    // account, with b's stress only: a wall particle has none).
+                    let dv = [va[0] - vb[0], va[1] - vb[1], va[2] - vb[2]];
+                    let v = sps::pair_acceleration(lam.nu4_bound, m, f, r, r2, 1.0 / (r2 + c.eta2), rho_a, rho_b, dv, tau[b]);
                     for k in 0..3 {
-                        fv[k] += (m * (lf * (va[k] - vb[k]) + s[k])) as f64;
+                        fv[k] += (m * v[k]) as f64;
                     }
                 } else {
                     let vf = viscosity::monaghan_factor(c.alpha_c0_h_bound, m, dv_r, 1.0 / (r2 + c.eta2), rho_a, rho_b);

@@ -10,6 +10,7 @@
 //! 2(xx² + yy² + zz²) + xy² + xz² + yz² and |S| = √(2 S_ij S_ij).
 
 use crate::params::Dim;
+use crate::terms::laminar;
 
 /// Smagorinsky constant C_s (DualSPHysics).
 pub const SMAGORINSKY: f64 = 0.12;
@@ -57,6 +58,21 @@ pub fn tau_over_rho2(c: &SpsConstants, g: [f32; 6], rho: f32) -> [f32; 6] {
         inv_rho * (two * yy + sum),
         inv_rho * (visc_sps * yz),
         inv_rho * (two * zz + sum),
+    ]
+}
+
+/// The laminar + SPS acceleration of a on b's account (`terms/laminar.rs` and this file), m/s²:
+/// the laminar factor times v_ab plus m_b t·∇_aW_ab, with `t` = τ_a/ρ_a² + τ_b/ρ_b² (the six
+/// numbers), `f` = F(r), `r` = r_ab, `r2` = r², `inv_r2e` = 1/(r² + η²), `dv` = v_ab and `nu4` = 4ν.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn pair_acceleration(nu4: f32, m: f32, f: f32, r: [f32; 3], r2: f32, inv_r2e: f32, rho_a: f32, rho_b: f32, dv: [f32; 3], t: [f32; 6]) -> [f32; 3] {
+    let lf = laminar::factor(nu4, m, f * r2, inv_r2e, rho_a, rho_b);
+    let (gx, gy, gz) = (m * f * r[0], m * f * r[1], m * f * r[2]);
+    [
+        lf * dv[0] + t[0] * gx + t[1] * gy + t[2] * gz,
+        lf * dv[1] + t[1] * gx + t[3] * gy + t[4] * gz,
+        lf * dv[2] + t[2] * gx + t[4] * gy + t[5] * gz,
     ]
 }
 
