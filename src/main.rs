@@ -458,6 +458,9 @@ fn print_summary(s: &RunSummary) {
         s.removed[2]
     );
     println!("dt clamped      {} steps at dt_min", s.dt_clamped);
+    if let Some(n) = s.no_penetration {
+        println!("penetration     {n} particle corrections by the mDBC v2 penetration control");
+    }
     for b in &s.bodies {
         println!(
             "body {:<10} impact force m·max|a_x| = {:.2} N at t = {:.4} s (m = {} kg); final centre [{:.4}, {:.4}, {:.4}] m",

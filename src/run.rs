@@ -83,6 +83,9 @@ pub struct RunSummary {
     /// Per reason: out of domain, density out of range, displacement.
     pub removed: [u64; 3],
     pub dt_clamped: u64,
+    /// Σ over steps of the fluid particles the mDBC v2 penetration control corrected; `None`
+    /// when it is off.
+    pub no_penetration: Option<u64>,
     pub output: PathBuf,
     pub xdmf: PathBuf,
     /// Per floating body (empty without bodies).
@@ -491,6 +494,7 @@ impl Loop {
             particle_steps: st.particle_steps,
             removed: st.removed,
             dt_clamped: st.dt_clamped,
+            no_penetration: s.params().settings.no_penetration.then_some(st.no_penetration),
             output: self.writer.path().to_path_buf(),
             xdmf: self.writer.xdmf_path().to_path_buf(),
             bodies: body_summaries(s),

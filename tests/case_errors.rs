@@ -126,6 +126,16 @@ fn other_nonsense_is_refused() {
 }
 
 #[test]
+fn the_penetration_control_needs_v2_walls_and_the_symplectic_integrator() {
+    let text = format!("{GOOD}\n[formulation]\nno_penetration = true\n");
+    assert_has(&err(&text), &["`formulation.no_penetration`", "line", "v2 mode", "noslip"]);
+    let text = format!("{GOOD}\n[formulation]\nboundary = \"mdbc\"\nslip = \"vel0\"\nno_penetration = true\n");
+    assert_has(&err(&text), &["`formulation.no_penetration`", "the case has none"]);
+    let text = format!("{GOOD}\n[formulation]\nintegrator = \"verlet\"\nno_penetration = true\n");
+    assert_has(&err(&text), &["`formulation.no_penetration`", "symplectic"]);
+}
+
+#[test]
 fn command_line_overrides_are_checked_too() {
     let mut case = Case::from_text(GOOD, "case.toml").unwrap();
     let e = case.set_dp(-1.0, "--dp").unwrap_err().to_string();

@@ -149,6 +149,9 @@ pub struct Formulation {
     pub boundary: BoundaryName,
     /// mDBC wall velocity of walls and obstacles that do not set their own.
     pub slip: SlipName,
+    /// Penetration control against the mDBC v2 (noslip, freeslip) walls (DualSPHysics
+    /// `NoPenetration`).
+    pub no_penetration: bool,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
@@ -220,6 +223,7 @@ impl Default for Formulation {
             delta: 0.1,
             boundary: BoundaryName::Dbc,
             slip: SlipName::Vel0,
+            no_penetration: false,
         }
     }
 }

@@ -1,6 +1,6 @@
 //! Checks that a parsed case makes physical sense, with messages that name the key and its line.
 
-use super::schema::{BoundaryName, CaseFile, FaceName, Fill, MotionSpec};
+use super::schema::{BoundaryName, CaseFile, FaceName, Fill, IntegratorName, MotionSpec, SlipName};
 use super::{item_key, key, Case, CaseError};
 use sph_core::geometry::{Face, Lattice, VoxelBox};
 use sph_core::geometry::boxes;
@@ -47,6 +47,18 @@ impl Case {
         positive(self, &["formulation", "nu"], fm.nu, "m²/s")?;
         if !(0.0..=1.0).contains(&fm.delta) {
             return err(key(&["formulation", "delta"]), format!("must be in [0, 1], got {}", fm.delta));
+        }
+        if fm.no_penetration {
+            if fm.integrator != IntegratorName::Symplectic {
+                return err(key(&["formulation", "no_penetration"]), "the penetration control needs integrator = \"symplectic\"".into());
+            }
+            let v2 = |b: Option<BoundaryName>, s: Option<SlipName>| b.unwrap_or(fm.boundary) == BoundaryName::Mdbc && s.unwrap_or(fm.slip) != SlipName::Vel0;
+            if !f.wall.iter().map(|w| (w.boundary, w.slip)).chain(f.obstacle.iter().map(|o| (o.boundary, o.slip))).any(|(b, s)| v2(b, s)) {
+                return err(
+                    key(&["formulation", "no_penetration"]),
+                    "the penetration control acts against mDBC walls or obstacles in a v2 mode (slip = \"noslip\" or \"freeslip\"), and the case has none".into(),
+                );
+            }
         }
         if fm.verlet_euler_every == 0 {
             return err(key(&["formulation", "verlet_euler_every"]), "must be at least 1".into());

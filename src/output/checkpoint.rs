@@ -96,7 +96,7 @@ impl Checkpoint {
 
         let st = f.create_group("stats")?;
         let t = &s.stats;
-        for (k, v) in [("steps", t.steps), ("dt_clamped", t.dt_clamped), ("particle_steps", t.particle_steps), ("initial_fluid", t.initial_fluid)] {
+        for (k, v) in [("steps", t.steps), ("dt_clamped", t.dt_clamped), ("particle_steps", t.particle_steps), ("initial_fluid", t.initial_fluid), ("no_penetration", t.no_penetration)] {
             set_u64(&st, k, v)?;
         }
         for (i, v) in t.removed.iter().enumerate() {
@@ -193,6 +193,8 @@ impl Checkpoint {
             particle_steps: u64a(&st, "particle_steps")?,
             removed,
             initial_fluid: u64a(&st, "initial_fluid")?,
+            // Checkpoints written before the penetration control existed lack it.
+            no_penetration: u64a(&st, "no_penetration").unwrap_or(0),
         };
         let g = f.group("particles")?;
         let kind = get::<u8>(&g, "kind")?

@@ -252,6 +252,7 @@ impl RunWriter {
             Integrator::Verlet { .. } => "verlet",
         })?;
         set_str(&g, "kernel", "wendland")?;
+        set_u64(&g, "no_penetration", p.settings.no_penetration as u64)?;
         set_vec(&g, "gravity", &p.gravity)?;
         set_vec(&g, "domain_min", &p.settings.domain_min)?;
         set_vec(&g, "domain_max", &p.settings.domain_max)?;
@@ -438,6 +439,7 @@ impl RunWriter {
         set_u64(&run, "particles_now", sim.particles().len() as u64)?;
         set_u64(&run, "fluid_initial", st.initial_fluid)?;
         set_u64(&run, "dt_clamped", st.dt_clamped)?;
+        set_u64(&run, "no_penetration_corrections", st.no_penetration)?;
         set_f64(&run, "dt_smallest", if st.steps > 0 { st.dt_smallest } else { f64::NAN })?;
         set_f64(&run, "dt_largest", if st.steps > 0 { st.dt_largest } else { f64::NAN })?;
         for r in RemovalReason::ALL {

@@ -198,6 +198,7 @@ fn summary_dict<'py>(py: Python<'py>, s: &RunSummary) -> PyResult<Bound<'py, PyD
     d.set_item("particle_steps_per_s", s.particle_steps_per_s())?;
     d.set_item("removed", s.removed_total())?;
     d.set_item("dt_clamped", s.dt_clamped)?;
+    d.set_item("no_penetration_corrections", s.no_penetration)?;
     d.set_item("output", &s.output)?;
     d.set_item("xdmf", &s.xdmf)?;
     d.set_item("coupling_wall_time_s", s.coupling_wall_s)?;

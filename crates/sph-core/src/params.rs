@@ -95,6 +95,9 @@ pub struct Settings {
     pub viscosity: Viscosity,
     pub diffusion: DensityDiffusion,
     pub integrator: Integrator,
+    /// Penetration control against the mDBC v2 walls (`boundary/no_penetration.rs`; DualSPHysics
+    /// `NoPenetration`). Needs the symplectic integrator.
+    pub no_penetration: bool,
     /// A fluid particle whose density leaves [rho_min, rho_max] (kg/m³) is removed.
     pub rho_min: f64,
     pub rho_max: f64,

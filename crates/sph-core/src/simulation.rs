@@ -5,6 +5,7 @@
 
 use crate::bodies::{self, BodyDynamics, BodyLoad, Stage};
 use crate::boundary::mdbc::{self, MdbcConstants, MdbcInput, MdbcResult};
+use crate::boundary::no_penetration::{self, NoPenetration, NoPenetrationConstants, NoPenetrationInput};
 use crate::boundary::motion::{Motion, Pose};
 use crate::boundary::{BoundaryCondition, RestFrame};
 use crate::eos::Tait;
@@ -36,6 +37,9 @@ pub struct Stats {
     /// Fluid particles removed, per reason (index = reason code − 1).
     pub removed: [u64; 3],
     pub initial_fluid: u64,
+    /// Σ over steps of the fluid particles the penetration control corrected
+    /// (`boundary/no_penetration.rs`; 0 when it is off).
+    pub no_penetration: u64,
 }
 
 impl Stats {
@@ -113,6 +117,9 @@ pub struct Simulation {
     mdbc_consts: MdbcConstants,
     mdbc: MdbcResult,
     any_mdbc: bool,
+    /// The mDBC v2 penetration control, when the settings ask for it.
+    nopen_consts: Option<NoPenetrationConstants>,
+    nopen: NoPenetration,
     any_motion: bool,
     bodies: Option<Box<dyn BodyDynamics>>,
     body_loads: Vec<BodyLoad>,
@@ -183,7 +190,24 @@ impl Simulation {
         }
         let any_mdbc = objects.iter().any(|o| o.kind.is_solid() && matches!(o.boundary, BoundaryCondition::Mdbc(_)));
         let any_motion = objects.iter().any(|o| o.moves());
+        let nopen_consts = if s.no_penetration {
+            if matches!(s.integrator, Integrator::Verlet { .. }) {
+                return Err(SimError::Setup("the penetration control (no_penetration) needs the symplectic integrator".into()));
+            }
+            let kinds: Vec<ParticleKind> = objects.iter().map(|o| o.kind).collect();
+            let c = NoPenetrationConstants::new(params.dp, &kinds, &conditions);
+            if c.is_none() {
+                return Err(SimError::Setup(
+                    "the penetration control (no_penetration) acts against fixed or moving mDBC walls in a v2 mode (slip = \"noslip\" or \"freeslip\"), and the case has none".into(),
+                ));
+            }
+            c
+        } else {
+            None
+        };
         let mut sim = Simulation {
+            nopen_consts,
+            nopen: NoPenetration::default(),
             mdbc_consts: MdbcConstants::new(&params),
             mdbc: MdbcResult::default(),
             poses: vec![Pose::IDENTITY; objects.len()],
@@ -273,6 +297,7 @@ impl Simulation {
             + s(&self.verlet.vel_m1) + v(&self.verlet.rho_m1) + s(&self.verlet.pos_start)
             + self.rest.memory_bytes()
             + self.mdbc.memory_bytes()
+            + self.nopen.memory_bytes()
             + v(&sc.f64s) + v(&sc.f32s) + v(&sc.u32s) + v(&sc.u16s) + v(&sc.kinds)
     }
 
@@ -433,6 +458,11 @@ impl Simulation {
         self.place_moving(self.time + 0.5 * report.dt)?;
         self.rebuild(true)?;
         self.interact();
+        if let Some(c) = &self.nopen_consts {
+            let input = NoPenetrationInput { grid: &self.grid, particles: &self.particles, rest: &self.rest, poses: &self.poses };
+            no_penetration::compute(c, &input, &mut self.nopen);
+            self.stats.no_penetration += self.nopen.corrected() as u64;
+        }
         symplectic::corrector(
             &self.update,
             &self.limits,
@@ -441,6 +471,7 @@ impl Simulation {
             &self.symplectic,
             report.dt,
             &self.fields.wall_code,
+            self.nopen_consts.as_ref().map(|_| &self.nopen),
             &mut self.flags,
         );
         self.stale = true;

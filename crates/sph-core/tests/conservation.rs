@@ -33,6 +33,7 @@ fn settings(dp: f64, dim: Dim, min: [f64; 3], max: [f64; 3]) -> Settings {
         viscosity: ArtificialViscosity { alpha: 0.05, boundary_factor: 1.0 }.into(),
         diffusion: DensityDiffusion::Molteni { delta: 0.1 },
         integrator: Integrator::Symplectic,
+        no_penetration: false,
         rho_min: 700.0,
         rho_max: 1300.0,
         max_removed_fraction: 1.0,

@@ -29,6 +29,7 @@ fn slab(z0: f64, z1: f64) -> Simulation {
         viscosity: ArtificialViscosity { alpha: 0.01, boundary_factor: 1.0 }.into(),
         diffusion: DensityDiffusion::None,
         integrator: Integrator::Symplectic,
+        no_penetration: false,
         rho_min: 700.0,
         rho_max: 1300.0,
         max_removed_fraction: 1.0,

@@ -33,11 +33,13 @@ fn steps_allocate_nothing_once_warm() {
     let artificial: Viscosity = ArtificialViscosity { alpha: 0.01, boundary_factor: 1.0 }.into();
     let laminar = Viscosity::LaminarSps(LaminarSps { nu: 1.0e-6, boundary_factor: 1.0 });
     let vel0 = BoundaryCondition::Mdbc(sph_core::boundary::Slip::Vel0);
-    for (integrator, boundary, viscosity) in [
-        (Integrator::Symplectic, BoundaryCondition::Dbc, artificial),
-        (Integrator::Verlet { euler_every: 40 }, BoundaryCondition::Dbc, artificial),
-        (Integrator::Symplectic, vel0, artificial),
-        (Integrator::Symplectic, vel0, laminar),
+    let noslip = BoundaryCondition::Mdbc(sph_core::boundary::Slip::NoSlip);
+    for (integrator, boundary, viscosity, no_penetration) in [
+        (Integrator::Symplectic, BoundaryCondition::Dbc, artificial, false),
+        (Integrator::Verlet { euler_every: 40 }, BoundaryCondition::Dbc, artificial, false),
+        (Integrator::Symplectic, vel0, artificial, false),
+        (Integrator::Symplectic, vel0, laminar, false),
+        (Integrator::Symplectic, noslip, artificial, true),
     ] {
         let dp = 0.01;
         let lat = Lattice::new(dp, Dim::Three);
@@ -67,6 +69,7 @@ fn steps_allocate_nothing_once_warm() {
             viscosity,
             diffusion: DensityDiffusion::Molteni { delta: 0.1 },
             integrator,
+            no_penetration,
             rho_min: 700.0,
             rho_max: 1300.0,
             max_removed_fraction: 1.0,
@@ -85,6 +88,6 @@ fn steps_allocate_nothing_once_warm() {
             }
             ALLOCATIONS.load(Ordering::Relaxed) - before
         });
-        assert_eq!(during, 0, "{integrator:?} {boundary:?} {viscosity:?}: {during} allocations in 50 warm steps");
+        assert_eq!(during, 0, "{integrator:?} {boundary:?} {viscosity:?} no_penetration {no_penetration}: {during} allocations in 50 warm steps");
     }
 }

@@ -897,6 +897,9 @@ fn validate(params: &Params, particles: &Particles, objects: &[ObjectInfo], rest
     if let Viscosity::LaminarSps(_) = s.viscosity {
         return Err(GpuError::Unsupported("the gpu backend runs the artificial viscosity only (formulation.viscosity = \"artificial\"); laminar_sps runs on the cpu".into()));
     }
+    if s.no_penetration {
+        return Err(GpuError::Unsupported("the gpu backend has no mDBC v2 penetration control (formulation.no_penetration = true); it runs on the cpu".into()));
+    }
     let n = particles.len();
     let mut seen = vec![false; n];
     for i in 0..n {

@@ -3,6 +3,7 @@
 pub mod dbc;
 pub mod mdbc;
 pub mod motion;
+pub mod no_penetration;
 
 use crate::soa::Soa3;
 

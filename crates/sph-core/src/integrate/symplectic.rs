@@ -10,6 +10,7 @@
 //! to ρ0 from below (`boundary/dbc.rs`).
 
 use super::{is_fluid, update_density, UpdateConstants};
+use crate::boundary::no_penetration::NoPenetration;
 use crate::interaction::Rates;
 use crate::particles::{gather, gather_soa3, ParticleKind, Particles, PermuteScratch};
 use crate::soa::Soa3;
@@ -72,7 +73,9 @@ pub fn predictor(
     check(lim, p, &st.pos_pre, codes, flags);
 }
 
-/// The corrector over dt from the rates at n+½.
+/// The corrector over dt from the rates at n+½. Along the axes `nopen` corrects (the mDBC v2
+/// penetration control, `boundary/no_penetration.rs`): v^{n+1} = v^n + Δv, x^{n+1} = x^n + dt·v^{n+1}.
+#[allow(clippy::too_many_arguments)]
 pub fn corrector(
     c: &UpdateConstants,
     lim: &Limits,
@@ -81,6 +84,7 @@ pub fn corrector(
     st: &SymplecticState,
     dt: f64,
     codes: &[f32],
+    nopen: Option<&NoPenetration>,
     flags: &mut [u8],
 ) {
     let kind = &p.kind;
@@ -95,12 +99,22 @@ pub fn corrector(
         (&mut p.pos.y, &mut p.vel.y, &r.ace.y, &st.pos_pre.y, &st.vel_pre.y, c.gravity[1]),
         (&mut p.pos.z, &mut p.vel.z, &r.ace.z, &st.pos_pre.z, &st.vel_pre.z, c.gravity[2]),
     ];
-    for (x, v, a, x0, v0, g) in comps {
+    for (axis, (x, v, a, x0, v0, g)) in comps.into_iter().enumerate() {
+        let shift = nopen.map(|np| (&np.axes, [&np.dv.x, &np.dv.y, &np.dv.z][axis]));
         x.par_iter_mut().zip(v.par_iter_mut()).enumerate().with_min_len(MIN_LEN).for_each(|(i, (x, v))| {
             if is_fluid(kind[i]) {
-                let vn = v0[i] + dtf * (a[i] + g);
-                *x = x0[i] + dt * 0.5 * (v0[i] as f64 + vn as f64);
-                *v = vn;
+                match shift {
+                    Some((axes, dv)) if axes[i] & (1 << axis) != 0 => {
+                        let vn = v0[i] + dv[i];
+                        *x = x0[i] + dt * vn as f64;
+                        *v = vn;
+                    }
+                    _ => {
+                        let vn = v0[i] + dtf * (a[i] + g);
+                        *x = x0[i] + dt * 0.5 * (v0[i] as f64 + vn as f64);
+                        *v = vn;
+                    }
+                }
             }
         });
     }

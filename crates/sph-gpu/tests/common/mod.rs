@@ -105,6 +105,7 @@ fn dam_break_built(dim: Dim, diffusion: DensityDiffusion, walls: BoundaryConditi
         viscosity: ArtificialViscosity { alpha: 0.01, boundary_factor: 1.0 }.into(),
         diffusion,
         integrator: Integrator::Symplectic,
+        no_penetration: false,
         rho_min: 700.0,
         rho_max: 1300.0,
         max_removed_fraction: 1.0,
