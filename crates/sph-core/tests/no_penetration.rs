@@ -191,3 +191,27 @@ fn a_jet_thrown_at_a_one_layer_floor_stays_above_it_with_the_control() {
     assert!(without < 0.0, "without the control the jet should reach through the floor's surface (lowest {without:.3} dp)");
     assert!(with > 0.0 && lost_with == 0, "with the control: lowest {with:.3} dp, {lost_with} lost");
 }
+
+#[test]
+fn a_moving_wall_corrects_the_velocity_relative_to_its_own() {
+    // The whole tank rising at 1 m/s: a particle at its floor rising slower is approached by it.
+    let lat = Lattice::new(DP, Dim::Two);
+    let mut b = SceneBuilder::new(lat);
+    b.fluid("w", lat.voxel_box([0.1, 0.0, 0.0], [0.3, 0.0, 0.1]), [0.0; 3])
+        .wall("tank", lat.voxel_box([0.0; 3], [0.4, 0.0, 0.4]), &[Face::Bottom, Face::Left, Face::Right], 2, BoundaryCondition::Mdbc(Slip::NoSlip))
+        .with_motion(sph_core::boundary::motion::Motion::Translation {
+            direction: [0.0, 0.0, 1.0],
+            displacement: sph_core::boundary::motion::TimeSeries::new(vec![0.0, 1.0], vec![0.0, 1.0]).unwrap(),
+        });
+    let sc = b.build(1000.0, None);
+    let mut sim = Simulation::new(Params::new(settings(false)), sc.particles, sc.objects, sc.rest).unwrap();
+    let (id, surface) = probe(&sim, [0.2, 0.0]);
+    let x = sim.particles().pos.get(sim.index_of(id).unwrap())[0];
+    set(&mut sim, id, [x, 0.0, surface + 0.1 * DP], [0.0, 0.0, 0.5]);
+    let out = pass(&mut sim);
+    let i = sim.index_of(id).unwrap();
+    assert_eq!(out.axes[i], 0b100);
+    assert!((out.dv.z[i] - 1.0).abs() < 1e-5, "Δv_z = {} m/s, expected −2·(0.5 − 1.0) = +1", out.dv.z[i]);
+    set(&mut sim, id, [x, 0.0, surface + 0.1 * DP], [0.0, 0.0, 1.5]);
+    assert_eq!(pass(&mut sim).corrected(), 0, "faster than the floor: moving away from it");
+}
