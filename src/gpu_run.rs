@@ -162,7 +162,7 @@ impl GpuStepper {
             particle_steps: g.particle_steps,
             removed: self.removed_by,
             initial_fluid: g.initial_fluid,
-            no_penetration: 0,
+            no_penetration: g.no_penetration,
         };
         let state = SimState {
             particles,

@@ -100,20 +100,6 @@ fn the_gpu_refuses_laminar_sps_naming_what_it_runs() {
 }
 
 #[test]
-fn the_gpu_refuses_the_penetration_control_naming_what_it_runs() {
-    let mut c = dambreak_2d("");
-    c.set_key("formulation.boundary", toml::Value::String("mdbc".into()), "test").unwrap();
-    c.set_key("formulation.slip", toml::Value::String("noslip".into()), "test").unwrap();
-    c.set_key("formulation.no_penetration", toml::Value::Boolean(true), "test").unwrap();
-    let inputs = c.build_inputs().unwrap();
-    let e = match sph_gpu::GpuSimulation::new(inputs.params, inputs.particles, inputs.objects, inputs.rest) {
-        Err(e) => e.to_string(),
-        Ok(_) => panic!("the gpu backend took a case with the penetration control"),
-    };
-    assert!(e.contains("penetration control") && e.contains("runs on the cpu"), "{e}");
-}
-
-#[test]
 fn a_swing_gate_moves_on_the_gpu_as_on_the_cpu() {
     // The Stolle gate's assumed opening (0.3 s) on a DBC gate 2 dp thick in front of the column,
     // hinged at its top and opening downstream.

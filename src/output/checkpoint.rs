@@ -138,7 +138,7 @@ impl Checkpoint {
             set_str(&grp, "description", "set B of the GPU in slot order: pos = position relative to the cell corner (m) and density, vel = velocity and P/rho, cell, id word (id, code, removed bit)")?;
             set_f64(&grp, "time", g.time)?;
             let t = &g.stats;
-            for (k, v) in [("steps", t.steps), ("particle_steps", t.particle_steps), ("dt_clamped", t.dt_clamped), ("removed", t.removed), ("initial_fluid", t.initial_fluid)] {
+            for (k, v) in [("steps", t.steps), ("particle_steps", t.particle_steps), ("dt_clamped", t.dt_clamped), ("removed", t.removed), ("initial_fluid", t.initial_fluid), ("no_penetration", t.no_penetration)] {
                 set_u64(&grp, k, v)?;
             }
         }
@@ -257,6 +257,7 @@ impl Checkpoint {
                     dt_clamped: u64a(&g, "dt_clamped")?,
                     removed: u64a(&g, "removed")?,
                     initial_fluid: u64a(&g, "initial_fluid")?,
+                    no_penetration: u64a(&g, "no_penetration").unwrap_or(0),
                 },
             }),
         };

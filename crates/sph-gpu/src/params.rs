@@ -21,7 +21,8 @@ pub struct GpuParams {
     pub gamma_int: i32,
     pub two_d: u32,
     pub debug: u32,
-    pub _p0: u32,
+    /// 1: the mDBC v2 penetration control is on (no_penetration.wgsl).
+    pub no_penetration: u32,
     pub _p1: u32,
     pub _p2: u32,
     pub cs: f32,
@@ -116,6 +117,7 @@ impl GpuParams {
             ext_z: (s.domain_max[2] - s.domain_min[2]) as f32,
             alpha_d: alpha_d as f32,
             dp: p.dp as f32,
+            no_penetration: s.no_penetration as u32,
             ..Default::default()
         }
     }

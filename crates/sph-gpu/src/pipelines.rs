@@ -8,7 +8,7 @@ use crate::error::GpuError;
 const COMMON: &str = include_str!("shaders/common.wgsl");
 
 /// (name, source, needs common.wgsl)
-const SHADERS: [(&str, &str, bool); 13] = [
+const SHADERS: [(&str, &str, bool); 14] = [
     ("cell_keys", include_str!("shaders/cell_keys.wgsl"), true),
     ("counting_sort", include_str!("shaders/counting_sort.wgsl"), false),
     ("prefix_sum", include_str!("shaders/prefix_sum.wgsl"), false),
@@ -22,6 +22,7 @@ const SHADERS: [(&str, &str, bool); 13] = [
     ("body_loads_sum", include_str!("shaders/body_loads_sum.wgsl"), true),
     ("gauges", include_str!("shaders/gauges.wgsl"), true),
     ("gauge_forces", include_str!("shaders/gauge_forces.wgsl"), true),
+    ("no_penetration", include_str!("shaders/no_penetration.wgsl"), true),
 ];
 
 pub struct Pipelines {
@@ -39,6 +40,7 @@ pub struct Pipelines {
     pub body_loads_sum: wgpu::ComputePipeline,
     pub gauges: wgpu::ComputePipeline,
     pub gauge_forces: wgpu::ComputePipeline,
+    pub no_penetration: wgpu::ComputePipeline,
 }
 
 /// Threads per workgroup of the per-particle passes (`WG` in the shaders).
@@ -66,6 +68,7 @@ impl Pipelines {
             body_loads_sum: next(),
             gauges: next(),
             gauge_forces: next(),
+            no_penetration: next(),
         })
     }
 }

@@ -60,6 +60,8 @@ pub struct GpuStats {
     /// Fluid particles removed so far.
     pub removed: u64,
     pub initial_fluid: u64,
+    /// Σ over steps of the fluid particles the penetration control corrected.
+    pub no_penetration: u64,
 }
 
 /// A fluid particle the GPU removed, as it was then: the state it failed the watchdog with.
@@ -128,6 +130,9 @@ pub struct GpuSimulation {
     bg_stage: [wgpu::BindGroup; 2],
     /// The mDBC pass on set A (first stage) and on B through the permutation (second).
     bg_mdbc: [wgpu::BindGroup; 2],
+    /// The mDBC v2 penetration control between the second interaction and the corrector.
+    bg_nopen: Option<wgpu::BindGroup>,
+    nopen_buf: wgpu::Buffer,
     any_mdbc: bool,
     /// Ghost vectors and normals of the boundary particles (by id).
     wall_bytes: u64,
@@ -254,11 +259,18 @@ impl GpuSimulation {
         });
         let wall_bytes = if any_mdbc { 16 * wall.len() as u64 } else { 0 };
         let bg_dt = group(&pipes.dt_reduce, 0, "dt_reduce", &[&params_buf, &a.vel, &a.id, &buf.ace, &buf.visc, &buf.status]);
+        // The penetration control's correction per slot (16 B per particle when it is on).
+        let nopen_buf = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("no_penetration"),
+            size: if params.settings.no_penetration { 16 * n.max(1) as u64 } else { 16 },
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
         let bg_symp = group(
             &pipes.symplectic,
             0,
             "symplectic",
-            &[&params_buf, &a.pos, &a.vel, &a.cell, &a.id, &b.pos, &b.vel, &b.cell, &b.id, &buf.ace, &buf.status],
+            &[&params_buf, &a.pos, &a.vel, &a.cell, &a.id, &b.pos, &b.vel, &b.cell, &b.id, &buf.ace, &buf.status, &nopen_buf],
         );
         // Moving walls: rest positions relative to each object's reference point, and the poses
         // at t + dt/2 (0) and t + dt (1), rewritten every step.
@@ -287,6 +299,15 @@ impl GpuSimulation {
             group(&pipes.mdbc, 0, "mdbc", &[&params_buf, &sort.bins, &sort.perm, &set.pos, &set.vel, &set.cell, &set.id, &wall_buf, &order, &rest_local, poses])
         };
         let bg_mdbc = [mdbc_group(a, 1, &pose_bufs[1]), mdbc_group(b, 0, &pose_bufs[0])];
+        // The penetration control on set B through the permutation, walls at t + dt/2.
+        let bg_nopen = params.settings.no_penetration.then(|| {
+            group(
+                &pipes.no_penetration,
+                0,
+                "no_penetration",
+                &[&params_buf, &sort.bins, &sort.perm, &b.pos, &b.vel, &b.cell, &b.id, &wall_buf, &rest_local, &pose_bufs[0], &nopen_buf, &buf.status],
+            )
+        });
         let bg_motion = [0, 1].map(|k| group(&pipes.motion, 0, "motion", &[&params_buf, &b.pos, &b.vel, &b.cell, &b.id, &rest_local, &pose_bufs[k]]));
         let bg_stage = [0u32, 1].map(|st| {
             let u = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -349,6 +370,8 @@ impl GpuSimulation {
             bg_symp,
             bg_stage,
             bg_mdbc,
+            bg_nopen,
+            nopen_buf,
             any_mdbc,
             wall_bytes,
             moving,
@@ -423,6 +446,9 @@ impl GpuSimulation {
         v.push(("sort.bins (cell starts and prefix-sum levels)".into(), self.sort.bins_bytes, false));
         if self.any_mdbc {
             v.push(("mdbc wall vectors (boundary particles)".into(), self.wall_bytes, true));
+        }
+        if self.bg_nopen.is_some() {
+            v.push(("no_penetration".into(), self.nopen_buf.size(), true));
         }
         if !self.moving.is_empty() {
             v.push(("moving rest positions (boundary particles)".into(), self.motion_bytes, true));
@@ -666,6 +692,11 @@ impl GpuSimulation {
         self.encode_interaction(&mut enc, 1);
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("corrector"), timestamp_writes: None });
+            if let Some(bg) = &self.bg_nopen {
+                pass.set_pipeline(&self.pipes.no_penetration);
+                pass.set_bind_group(0, bg, &[]);
+                pass.dispatch_workgroups(groups(self.n), 1, 1);
+            }
             pass.set_pipeline(&self.pipes.symplectic);
             pass.set_bind_group(0, &self.bg_symp, &[]);
             pass.set_bind_group(1, &self.bg_stage[1], &[]);
@@ -705,6 +736,7 @@ impl GpuSimulation {
         self.stats.steps += 1;
         self.stats.particle_steps += self.n as u64 - removed;
         self.stats.dt_clamped += (self.params.settings.dt_fixed.is_none() && report.dt as f32 == self.gp.dt_min) as u64;
+        self.stats.no_penetration += w[6] as u64;
         Ok(report)
     }
 
@@ -896,9 +928,6 @@ fn validate(params: &Params, particles: &Particles, objects: &[ObjectInfo], rest
     }
     if let Viscosity::LaminarSps(_) = s.viscosity {
         return Err(GpuError::Unsupported("the gpu backend runs the artificial viscosity only (formulation.viscosity = \"artificial\"); laminar_sps runs on the cpu".into()));
-    }
-    if s.no_penetration {
-        return Err(GpuError::Unsupported("the gpu backend has no mDBC v2 penetration control (formulation.no_penetration = true); it runs on the cpu".into()));
     }
     let n = particles.len();
     let mut seen = vec![false; n];

@@ -167,6 +167,29 @@ fn dam_break_3d_mdbc_noslip_matches_the_cpu() {
     assert_parity(Dim::Three, DensityDiffusion::Fourtakas { delta: 0.1 }, BoundaryCondition::Mdbc(Slip::NoSlip));
 }
 
+/// The mDBC v2 penetration control: a jet thrown at a one-layer no-slip floor, corrected on both
+/// backends by the same particles (the counts of corrections agree) to the same state.
+#[test]
+fn the_penetration_control_matches_the_cpu() {
+    let (params, particles, objects, rest) = common::jet_at_floor();
+    let mut cpu = Simulation::new(params, particles, objects, rest).unwrap();
+    let (params, particles, objects, rest) = common::jet_at_floor();
+    let mut gpu = GpuSimulation::with_context(common::context(), params, particles, objects, rest).unwrap();
+    let mut dts = Vec::new();
+    for _ in 0..JET_STEPS {
+        dts.push(cpu.step().unwrap().dt);
+        gpu.step().unwrap();
+    }
+    let (c, g) = (cpu.stats().no_penetration, gpu.stats().no_penetration);
+    eprintln!("corrections after {JET_STEPS} steps: cpu {c}, gpu {g}");
+    assert!(c > 0, "the control acted on the CPU");
+    assert_eq!(c, g, "the same corrections on both backends");
+    let r = Reference { label: "2D jet at a one-layer no-slip floor, penetration control".into(), make: Box::new(common::jet_at_floor), particles: cpu.particles().clone(), dts };
+    assert_parity_of(r);
+}
+
+const JET_STEPS: usize = 200;
+
 /// The check is tight enough to catch a wrong sign or a missing term: each broken on purpose
 /// fails it, by orders of magnitude.
 #[test]

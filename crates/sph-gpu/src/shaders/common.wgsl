@@ -17,7 +17,8 @@ struct Params {
     // Bit 0: flip the sign of the artificial viscosity; bit 1: drop the density diffusion
     // (tests of the parity check only).
     debug: u32,
-    _p0: u32,
+    // 1: the mDBC v2 penetration control is on (no_penetration.wgsl).
+    no_penetration: u32,
     _p1: u32,
     _p2: u32,
     // Cell edge 2h, m.
@@ -118,6 +119,8 @@ const ST_VISC: u32 = 2u;
 const ST_DT: u32 = 3u;
 const ST_ERRORS: u32 = 4u;
 const ST_ERROR_SLOT: u32 = 5u;
+// Fluid particles the penetration control corrected in this step (no_penetration.wgsl).
+const ST_NOPEN: u32 = 6u;
 
 fn code_of(idcode: u32) -> u32 {
     return (idcode >> 28u) & 7u;

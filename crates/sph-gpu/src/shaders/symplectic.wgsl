@@ -5,7 +5,9 @@
 //   x^{n+½} = x^n + dt/2·v^n, v^{n+½} = v^n + dt/2·a^n, ρ^{n+½} = ρ^n + dt/2·ρ̇^n;
 // corrector (stage 1), with the rates at n+½, into set B:
 //   v^{n+1} = v^n + dt·a^{n+½}, x^{n+1} = x^n + dt·(v^n + v^{n+1})/2,
-//   ρ^{n+1} = ρ^n (2 − ε)/(2 + ε), ε = −(ρ̇^{n+½}/ρ^{n+½})·dt.
+//   ρ^{n+1} = ρ^n (2 − ε)/(2 + ε), ε = −(ρ̇^{n+½}/ρ^{n+½})·dt;
+// along the axes the mDBC v2 penetration control corrects (no_penetration.wgsl):
+//   v^{n+1} = v^n + Δv, x^{n+1} = x^n + dt·v^{n+1}.
 //
 // Only fluid particles move; DBC walls and floating bodies update their density the same way,
 // clamped to ρ0 from below (boundary/dbc.rs); mDBC walls keep theirs. Positions stay relative to the corner of the
@@ -31,6 +33,9 @@ struct Stage {
 @group(0) @binding(8) var<storage, read_write> b_id: array<u32>;
 @group(0) @binding(9) var<storage, read> ace: array<vec4<f32>>;
 @group(0) @binding(10) var<storage, read_write> status: array<atomic<u32>>;
+// The penetration control's correction per slot (no_penetration.wgsl: Δv in xyz, m/s, the
+// corrected axes as bits in w); read by the corrector when P.no_penetration is set.
+@group(0) @binding(11) var<storage, read> nopen: array<vec4<f32>>;
 @group(1) @binding(0) var<uniform> S: Stage;
 
 // The density after an update: fluid takes `updated`, DBC `updated` clamped to ρ0, mDBC keeps `old`.
@@ -91,6 +96,17 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             let vn = va.xyz + dt * (r.xyz + g);
             x = pa.xyz + dt * 0.5 * (va.xyz + vn);
             v = vn;
+            if (P.no_penetration != 0u) {
+                // Along a corrected axis: v^{n+1} = v^n + Δv, x^{n+1} = x^n + dt·v^{n+1}.
+                let np = nopen[j];
+                let bits = u32(np.w);
+                for (var k = 0u; k < 3u; k = k + 1u) {
+                    if (((bits >> k) & 1u) != 0u) {
+                        v[k] = va[k] + np[k];
+                        x[k] = pa[k] + dt * v[k];
+                    }
+                }
+            }
         } else {
             v = b_vel[j].xyz;
         }

@@ -132,3 +132,46 @@ fn dam_break_built(dim: Dim, diffusion: DensityDiffusion, walls: BoundaryConditi
     let sc = scene.build(params.rho0, Some(Hydrostatic { eos, g: 9.81, reach: 2.0 * params.h }));
     (params, sc.particles, sc.objects, sc.rest)
 }
+
+/// A 6 × 6 cm block of water thrown down at 3 m/s onto a one-layer no-slip mDBC floor with
+/// c0 = 5 m/s (the pressure cannot stop it before the wall surface), dp = 10 mm, with the mDBC v2
+/// penetration control on (sph-core tests/no_penetration.rs: without it the block reaches 9.7 dp
+/// through the floor in 30 ms).
+pub fn jet_at_floor() -> Scene {
+    let dp = 0.01;
+    let settings = Settings {
+        dim: Dim::Two,
+        dp,
+        rho0: 1000.0,
+        gamma: 7.0,
+        coefh: 1.0,
+        coefsound: 20.0,
+        c0: Some(5.0),
+        hswl: 0.1,
+        gravity: [0.0, 0.0, -9.81],
+        cfl: 0.2,
+        dt_fixed: None,
+        dt_min: None,
+        viscosity: ArtificialViscosity { alpha: 0.01, boundary_factor: 1.0 }.into(),
+        diffusion: DensityDiffusion::Fourtakas { delta: 0.1 },
+        integrator: Integrator::Symplectic,
+        no_penetration: true,
+        rho_min: 100.0,
+        rho_max: 5000.0,
+        max_removed_fraction: 1.0,
+        domain_min: [-0.1, 0.0, -0.1],
+        domain_max: [0.5, 0.0, 0.5],
+    };
+    let params = Params::new(settings);
+    let lat = Lattice::new(dp, Dim::Two);
+    let mut scene = SceneBuilder::new(lat);
+    scene.fluid("jet", lat.voxel_box([0.15, 0.0, 0.02], [0.21, 0.0, 0.08]), [0.0, 0.0, -3.0]).wall(
+        "tank",
+        lat.voxel_box([0.0; 3], [0.4, 0.0, 0.4]),
+        &[Face::Bottom, Face::Left, Face::Right],
+        1,
+        BoundaryCondition::Mdbc(sph_core::boundary::Slip::NoSlip),
+    );
+    let sc = scene.build(params.rho0, None);
+    (params, sc.particles, sc.objects, sc.rest)
+}
