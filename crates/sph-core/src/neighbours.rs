@@ -233,6 +233,34 @@ impl CellGrid {
         }
     }
 
+    /// As [`CellGrid::for_each_neighbour_cell`], for only the cells of the grid that can hold a
+    /// point within `radius` (m) of particle `a`: along each axis, from −⌈(radius − x)/cs⌉ to
+    /// ⌈(x + radius − cs)/cs⌉ cells, x the particle's position in its cell (about 5 of the 27
+    /// neighbour cells in 3D for radius 1.25 dp and cells of 2h).
+    #[inline]
+    pub fn for_each_cell_within(&self, a: usize, radius: f32, mut f: impl FnMut(Range<usize>, usize, [f32; 3])) {
+        let s = &self.shape;
+        let c = s.coords(self.cell[a]);
+        let x = self.posc.get(a);
+        let cs = s.cell_size as f32;
+        let span = |k: usize| {
+            let lo = if x[k] < radius { -(((radius - x[k]) / cs).ceil() as i32).min(c[k] as i32) } else { 0 };
+            let hi = if x[k] + radius > cs { (((x[k] + radius - cs) / cs).ceil() as i32).min((s.dims[k] - 1 - c[k]) as i32) } else { 0 };
+            lo..hi + 1
+        };
+        for dz in span(2) {
+            for dy in span(1) {
+                for dx in span(0) {
+                    let nb = s.index([(c[0] as i32 + dx) as u32, (c[1] as i32 + dy) as u32, (c[2] as i32 + dz) as u32]) as usize;
+                    let r = self.cell_range(nb);
+                    if !r.is_empty() {
+                        f(r, self.cell_start[2 * nb + 1] as usize, [-(dx as f32) * cs, -(dy as f32) * cs, -(dz as f32) * cs]);
+                    }
+                }
+            }
+        }
+    }
+
     /// Call `f(range)` for the fluid particles of the cells that can hold fluid within 2h of
     /// point `p`.
     pub fn for_each_fluid_near(&self, p: [f64; 3], mut f: impl FnMut(Range<usize>)) {

@@ -88,6 +88,24 @@ fn check(dim: Dim, seed: u64, x0: f64, cells_per_support: f64) {
             .collect();
         assert_eq!(found, brute, "{dim:?}: neighbours of particle {a} at {:?}", sorted.get(a));
         checked += brute.len();
+        // The cells within a radius below and above one cell hold every particle within it.
+        for radius in [0.4 * h as f32, 1.3 * h as f32] {
+            let r2max = (radius as f64).powi(2);
+            let mut near = BTreeSet::new();
+            grid.for_each_cell_within(a, radius, |range, _, _| {
+                for b in range {
+                    let (x, y) = (sorted.get(a), sorted.get(b));
+                    if (x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2) + (x[2] - y[2]).powi(2) < r2max {
+                        near.insert(b);
+                    }
+                }
+            });
+            let within: BTreeSet<usize> = brute.iter().copied().filter(|&b| {
+                let (x, y) = (sorted.get(a), sorted.get(b));
+                (x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2) + (x[2] - y[2]).powi(2) < r2max
+            }).collect();
+            assert_eq!(near, within, "{dim:?}: particles within {radius} m of particle {a}");
+        }
     }
     assert!(checked > 1000, "the test must exercise many pairs, got {checked}");
     // Cells are contiguous and in order.

@@ -116,56 +116,40 @@ pub fn compute(c: &NoPenetrationConstants, inp: &NoPenetrationInput, out: &mut N
 #[inline]
 fn particle(c: &NoPenetrationConstants, inp: &NoPenetrationInput, a: usize) -> ([f32; 3], u8) {
     let (g, p) = (inp.grid, inp.particles);
-    let s = &g.shape;
     let pa = g.posc.get(a);
     let va = p.vel.get(a);
-    let ca = s.coords(g.cell[a]);
-    let cs = s.cell_size as f32;
-    let reach = c.reach2.sqrt();
-    // Only the neighbour cells within 1.25 dp of a (about 5 of the 27 in 3D with cells of 2h):
-    // offsets along each axis from −⌈(reach − x)/cs⌉ to ⌈(x + reach − cs)/cs⌉, inside the grid.
-    let span = |k: usize| {
-        let lo = if pa[k] < reach { -(((reach - pa[k]) / cs).ceil() as i32).min(ca[k] as i32) } else { 0 };
-        let hi = if pa[k] + reach > cs { (((pa[k] + reach - cs) / cs).ceil() as i32).min((s.dims[k] - 1 - ca[k]) as i32) } else { 0 };
-        lo..hi + 1
-    };
     let mut sum = [0.0f32; 3];
     let mut count = [0u32; 3];
-    for dz in span(2) {
-        for dy in span(1) {
-            for dx in span(0) {
-                let nb = s.index([(ca[0] as i32 + dx) as u32, (ca[1] as i32 + dy) as u32, (ca[2] as i32 + dz) as u32]) as usize;
-                let off = [-(dx as f32) * cs, -(dy as f32) * cs, -(dz as f32) * cs];
-                for b in g.cell_start[2 * nb + 1] as usize..g.cell_start[2 * nb + 2] as usize {
-                    let pb = g.posc.get(b);
-                    let r = [pa[0] - pb[0] + off[0], pa[1] - pb[1] + off[1], pa[2] - pb[2] + off[2]];
-                    let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-                    let obj = p.object[b] as usize;
-                    if r2 >= c.reach2 || !c.active[obj] {
-                        continue;
-                    }
-                    let pose = &inp.poses[obj];
-                    let ghost = pose.rotate(inp.rest.ghost.get(p.id[b] as usize).map(|v| v as f64)).map(|v| v as f32);
-                    let len = (ghost[0] * ghost[0] + ghost[1] * ghost[1] + ghost[2] * ghost[2]).sqrt();
-                    if !(len > 0.0 && len < c.first_layer) {
-                        continue;
-                    }
-                    let nrm = ghost.map(|v| v / len);
-                    if nrm[0] * r[0] + nrm[1] * r[1] + nrm[2] * r[2] >= 0.75 * len {
-                        continue;
-                    }
-                    let w = pose.velocity_at(p.pos.get(b));
-                    for k in 0..3 {
-                        let dv = va[k] - w[k] as f32;
-                        if nrm[k].abs() > 1e-6 && dv * nrm[k] < 0.0 {
-                            count[k] += 1;
-                            sum[k] -= 2.0 * dv * nrm[k] * nrm[k];
-                        }
-                    }
+    // Only the cells that can hold a wall particle within 1.25 dp.
+    g.for_each_cell_within(a, c.reach2.sqrt(), |range, fluid_end, off| {
+        for b in fluid_end..range.end {
+            let pb = g.posc.get(b);
+            let r = [pa[0] - pb[0] + off[0], pa[1] - pb[1] + off[1], pa[2] - pb[2] + off[2]];
+            let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+            let obj = p.object[b] as usize;
+            if r2 >= c.reach2 || !c.active[obj] {
+                continue;
+            }
+            let pose = &inp.poses[obj];
+            let ghost = pose.rotate(inp.rest.ghost.get(p.id[b] as usize).map(|v| v as f64)).map(|v| v as f32);
+            let len = (ghost[0] * ghost[0] + ghost[1] * ghost[1] + ghost[2] * ghost[2]).sqrt();
+            if !(len > 0.0 && len < c.first_layer) {
+                continue;
+            }
+            let nrm = ghost.map(|v| v / len);
+            if nrm[0] * r[0] + nrm[1] * r[1] + nrm[2] * r[2] >= 0.75 * len {
+                continue;
+            }
+            let w = pose.velocity_at(p.pos.get(b));
+            for k in 0..3 {
+                let dv = va[k] - w[k] as f32;
+                if nrm[k].abs() > 1e-6 && dv * nrm[k] < 0.0 {
+                    count[k] += 1;
+                    sum[k] -= 2.0 * dv * nrm[k] * nrm[k];
                 }
             }
         }
-    }
+    });
     let mut bits = 0u8;
     let mut dv = [0.0f32; 3];
     for k in 0..3 {
