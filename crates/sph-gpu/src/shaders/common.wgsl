@@ -90,6 +90,17 @@ struct MovingPose {
     alpha: vec4<f32>,
 }
 
+// R of a pose as the matrix whose columns are R's rows: R·x = x · pose_turn(q).
+fn pose_turn(q: MovingPose) -> mat3x3<f32> {
+    return mat3x3<f32>(q.rot0.xyz, q.rot1.xyz, q.rot2.xyz);
+}
+
+// The rigid motion's velocity at arm r about the centre of rotation (R(x0 − c) for a point x0
+// at rest), m/s.
+fn pose_velocity(q: MovingPose, r: vec3<f32>) -> vec3<f32> {
+    return q.vel.xyz + cross(q.omega.xyz, r);
+}
+
 // A point as a cell and the f32 remainder in it, m (a body's centre of mass, a gauge point).
 // Must match `CellPoint` in src/buffers.rs.
 struct CellPoint {

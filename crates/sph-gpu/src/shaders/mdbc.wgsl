@@ -160,12 +160,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         let mslot = u32(rl.w);
         if (mslot > 0u) {
             let q = poses[mslot - 1u];
-            let turn = mat3x3<f32>(q.rot0.xyz, q.rot1.xyz, q.rot2.xyz);
-            // The rows of R as the columns of `turn`: R·x = x·turn.
+            let turn = pose_turn(q);
             gvec = gvec * turn;
             nrm = nrm * turn;
             let r = q.arm_ref.xyz + rl.xyz * turn;
-            wall_v = q.vel.xyz + cross(q.omega.xyz, r);
+            wall_v = pose_velocity(q, r);
             wall_a = q.acc.xyz + cross(q.alpha.xyz, r) + cross(q.omega.xyz, cross(q.omega.xyz, r));
         }
     }

@@ -42,6 +42,6 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let kc = vec3<i32>(q.cell.xyz);
     let posc = q.rem.xyz + vec3<f32>(kc - cj) * P.cs + arm;
     b_pos[j] = vec4<f32>(posc, b_pos[j].w);
-    let v = q.vel.xyz + cross(q.omega.xyz, q.arm_ref.xyz + arm);
+    let v = pose_velocity(q, q.arm_ref.xyz + arm);
     b_vel[j] = vec4<f32>(v, b_vel[j].w);
 }

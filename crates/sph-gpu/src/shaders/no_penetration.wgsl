@@ -73,10 +73,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                         let mslot = u32(rl.w);
                         if (mslot > 0u) {
                             let q = poses[mslot - 1u];
-                            let turn = mat3x3<f32>(q.rot0.xyz, q.rot1.xyz, q.rot2.xyz);
+                            let turn = pose_turn(q);
                             gvec = gvec * turn;
-                            let arm = q.arm_ref.xyz + rl.xyz * turn;
-                            wall_v = q.vel.xyz + cross(q.omega.xyz, arm);
+                            wall_v = pose_velocity(q, q.arm_ref.xyz + rl.xyz * turn);
                         }
                     }
                     let len = length(gvec);
