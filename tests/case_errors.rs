@@ -202,7 +202,7 @@ fn a_case_with_a_body_builds_and_bad_bodies_are_refused_with_their_key() {
     let bad = good.replace("density = 500.0", "density = 500.0\nmass = 2.0");
     assert_has(&err(&bad), &["body[0].density", "not both"]);
     let bad = good.replace("shape = \"box\"", "shape = \"sphere\"");
-    assert_has(&err(&bad), &["body[0].shape", "a 2D case supports box bodies only"]);
+    assert_has(&err(&bad), &["body[0].shape", "a 2D case supports box bodies", "and cylinders"]);
     let bad = good.replace("restitution = 0.6", "restitution = 1.5");
     assert_has(&err(&bad), &["material[0].restitution", "(0, 1]"]);
     let bad = good.replace("default_material = \"pvc\"", "");
@@ -280,4 +280,25 @@ fn a_reference_table_that_cannot_be_read_names_the_file_and_line() {
     assert_eq!(points, debris_sph::case::ReferencePoints::Table(vec![(0.1, 0.25), (0.2, 0.3)]), "the row after t_max is left out");
     assert!(case.reference_for(&MeasureSpec::Gauge("other".into())).unwrap().is_none());
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn every_shipped_case_reads_with_its_reference_tables() {
+    use debris_sph::case::MeasureSpec;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases");
+    let mut read = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let case = Case::from_path(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        for r in &case.file.reference {
+            let measure = MeasureSpec::parse(&r.measure).unwrap();
+            let points = case.reference_for(&measure).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            assert!(points.is_some(), "{}: reference '{}'", path.display(), r.name);
+        }
+        read += 1;
+    }
+    assert!(read >= 11, "only {read} cases in {}", dir.display());
 }

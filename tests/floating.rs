@@ -153,3 +153,73 @@ fn the_container_section_capsizes_as_a_uniform_box_and_floats_upright_with_a_low
     assert!(l.0.abs() < 3.0 && max_tilt(&low) < 15.0, "the ballasted box did not stay upright: mean heel {:.1}°, largest {:.1}°", l.0, max_tilt(&low));
 }
 
+
+/// (T, value) points of a reference table in `tests/data/floating_cylinder`.
+fn cylinder_reference(name: &str) -> Vec<(f64, f64)> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/floating_cylinder").join(name);
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && l.starts_with(|c: char| c.is_ascii_digit() || c == '-'))
+        .map(|l| {
+            let (a, b) = l.split_once(',').unwrap();
+            (a.trim().parse().unwrap(), b.trim().parse().unwrap())
+        })
+        .collect()
+}
+
+/// RMS of `run` − `reference` over the reference points with T ≤ `t_max` (`run` interpolated).
+fn rms_against(run: &[(f64, f64)], reference: &[(f64, f64)], t_max: f64) -> f64 {
+    let at = |t: f64| {
+        let i = run.partition_point(|p| p.0 < t).clamp(1, run.len() - 1);
+        let ((t0, y0), (t1, y1)) = (run[i - 1], run[i]);
+        y0 + (y1 - y0) * (t - t0) / (t1 - t0)
+    };
+    let d: Vec<f64> = reference.iter().filter(|p| p.0 >= run[0].0 && p.0 <= t_max).map(|p| at(p.0) - p.1).collect();
+    (d.iter().map(|e| e * e).sum::<f64>() / d.len() as f64).sqrt()
+}
+
+/// `cases/floating-cylinder-2d.toml` (DualSPHysics' CaseFloatingSphereVal2D: R = 1 m, relative
+/// density 1.2, released with its centre on the surface of a 14 m deep tank) at dp = R/5, to
+/// T = t·√(g/R) = 4: the centre's displacement and velocity against Fekken's VOF solution (and
+/// the velocity beside the potential-flow one of Moyo & Greenhow, which parts from both after
+/// T ≈ 1.5). At R/5 the RMS differences are 0.089 R and 0.048 √(gR), at R/10 0.030 R and 0.018
+/// √(gR) (docs/validation.md).
+#[test]
+fn a_heavy_cylinder_sinks_through_the_surface_as_the_vof_solution_does() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/floating-cylinder-2d.toml");
+    let mut case = Case::from_path(&path).unwrap();
+    let (r, g, z0) = (1.0f64, 9.81f64, 14.0);
+    let t_scale = (g / r).sqrt();
+    case.set_dp(0.2, "test").unwrap();
+    case.set_t_end(4.0 / t_scale, "test").unwrap();
+    // Half a metre wide: the body's mass and the fluid's loads on it both scale with the width.
+    case.set_key("body[0].length", toml::Value::Float(0.5), "test").unwrap();
+    let mut sim = case.build().unwrap().simulation;
+    let body = sim.objects().iter().position(|o| o.name == "cylinder").unwrap();
+    // (T, dz/R) and (T, v_z/√(gR)) every 10 steps, and the largest sideways drift, m.
+    let (mut dz, mut v) = (vec![(0.0, 0.0)], vec![(0.0, 0.0)]);
+    let mut drift: f64 = 0.0;
+    while sim.time() < 4.0 / t_scale {
+        sim.step().unwrap();
+        if sim.stats().steps.is_multiple_of(10) {
+            let p = sim.poses()[body];
+            let t = sim.time() * t_scale;
+            dz.push((t, (p.centre[2] + p.offset[2] - z0) / r));
+            v.push((t, p.velocity[2] / (g * r).sqrt()));
+            drift = drift.max((p.centre[0] + p.offset[0] - 5.0).abs());
+        }
+    }
+    let e_dz = rms_against(&dz, &cylinder_reference("Fekken2004_displacement.csv"), 4.0);
+    let e_v = rms_against(&v, &cylinder_reference("Fekken2004_velocity.csv"), 4.0);
+    let e_v_moyo = rms_against(&v, &cylinder_reference("MoyoGreenhow2000_velocity.csv"), 2.0);
+    println!(
+        "dz/R at T = 4: {:.3} (Fekken −1.630); RMS against Fekken, T ≤ 4: dz/R {e_dz:.3}, v/√(gR) {e_v:.3}; against Moyo & Greenhow's velocity, T ≤ 2: {e_v_moyo:.3}; sideways drift {drift:.2e} m",
+        dz.last().unwrap().1
+    );
+    assert!(e_dz < 0.12, "displacement off Fekken's by {e_dz:.3} R (RMS, T ≤ 4)");
+    assert!(e_v < 0.07, "velocity off Fekken's by {e_v:.3} √(gR) (RMS, T ≤ 4)");
+    assert!(e_v_moyo < 0.12, "velocity off Moyo & Greenhow's by {e_v_moyo:.3} √(gR) (RMS, T ≤ 2)");
+    assert!(drift < 0.01 * r, "a symmetric sink drifted sideways by {drift} m");
+    assert_eq!(sim.stats().removed_total(), 0);
+}

@@ -5,7 +5,7 @@
 use super::schema::{BodyFill, ShapeName};
 use super::validate::lattice;
 use super::{item_key, Case, CaseError};
-use coupling::{BodySpec, Fill, Material, MassProps, Shape, SolidSpec, WorldSpec};
+use coupling::{Axis, BodySpec, Fill, Material, MassProps, Shape, SolidSpec, WorldSpec};
 use sph_core::boundary::motion::Motion;
 use sph_core::geometry::FloatingParticle;
 use std::sync::Arc;
@@ -56,7 +56,12 @@ impl Case {
         for (i, b) in f.body.iter().enumerate() {
             let shape = match b.shape {
                 ShapeName::Box => Shape::Cuboid { half: b.size.expect("validated").map(|v| 0.5 * v) },
-                ShapeName::Cylinder => Shape::Cylinder { radius: b.radius.expect("validated"), half_length: 0.5 * b.length.expect("validated") },
+                // In a 2D case a cylinder lies across the plane: its section is a circle.
+                ShapeName::Cylinder => Shape::Cylinder {
+                    radius: b.radius.expect("validated"),
+                    half_length: 0.5 * b.length.expect("validated"),
+                    axis: if two_d { Axis::Y } else { Axis::Z },
+                },
                 ShapeName::Sphere => Shape::Sphere { radius: b.radius.expect("validated") },
                 ShapeName::Mesh => {
                     let path = self.relative_path(b.file.as_deref().expect("validated"));
@@ -112,7 +117,10 @@ impl Case {
                 contact_radius: b.contact_radius.unwrap_or(0.1),
                 velocity: b.velocity,
                 angular_velocity: b.angular_velocity,
-                planar_width: two_d.then(|| b.size.expect("validated")[1]),
+                planar_width: two_d.then(|| match b.shape {
+                    ShapeName::Cylinder => b.length.expect("validated"),
+                    _ => b.size.expect("validated")[1],
+                }),
             };
             out.push(BuiltBody { name: b.name.clone(), particles, inside, spec });
         }

@@ -78,8 +78,11 @@ impl Case {
                 }
                 Ok(())
             };
-            if two_d && b.shape != ShapeName::Box {
-                return Err(self.error_at(&at("shape"), "a 2D case supports box bodies only (the x–z section of a body of width size[1])".to_string()));
+            if two_d && !matches!(b.shape, ShapeName::Box | ShapeName::Cylinder) {
+                return Err(self.error_at(
+                    &at("shape"),
+                    "a 2D case supports box bodies (the x–z section of a body of width size[1]) and cylinders (across the plane, `length` wide) only".to_string(),
+                ));
             }
             let smallest = match b.shape {
                 ShapeName::Box => {
@@ -99,7 +102,8 @@ impl Case {
                     unused("size", b.size.is_some())?;
                     unused("file", b.file.is_some())?;
                     unused("scale", b.scale.is_some())?;
-                    (2.0 * r).min(l)
+                    // In 2D the length is the width across the plane, not a resolved side.
+                    if two_d { 2.0 * r } else { (2.0 * r).min(l) }
                 }
                 ShapeName::Sphere => {
                     let r = positive("radius", b.radius, "sphere")?;

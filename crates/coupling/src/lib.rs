@@ -14,5 +14,5 @@ pub mod world;
 
 pub use material::{Material, PairMaterial};
 pub use records::{BodyPeaks, BodySample, Peak, Records};
-pub use shape::{Fill, MassProps, Sample, Shape};
+pub use shape::{Axis, Fill, MassProps, Sample, Shape};
 pub use world::{BodySpec, RigidBodies, SolidSpec, WorldSpec};

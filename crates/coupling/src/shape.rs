@@ -11,11 +11,31 @@ use rapier3d_f64::math::{Pose, Rotation};
 pub enum Shape {
     /// A box of half extents `half` (m) along the body axes.
     Cuboid { half: [f64; 3] },
-    /// A cylinder of `radius` (m) whose axis is the body z axis, `half_length` (m) each side.
-    Cylinder { radius: f64, half_length: f64 },
+    /// A cylinder of `radius` (m) along the body axis `axis`, `half_length` (m) each side of its
+    /// centre.
+    Cylinder { radius: f64, half_length: f64, axis: Axis },
     Sphere { radius: f64 },
     /// A closed triangle mesh (m, body frame), outward-oriented triangles.
     Mesh { vertices: Vec<[f64; 3]>, triangles: Vec<[u32; 3]> },
+}
+
+/// The body axis a cylinder runs along: z in a 3D case (the body's rotation turns it), y in a
+/// 2D case, where the x–z plane cuts it in its circle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Axis {
+    Y,
+    Z,
+}
+
+impl Axis {
+    /// A vector in the frame where the cylinder runs along z (swapping y and z is its own
+    /// inverse; the cylinder is symmetric under the reflection).
+    fn to_z(self, v: [f64; 3]) -> [f64; 3] {
+        match self {
+            Axis::Z => v,
+            Axis::Y => [v[0], v[2], v[1]],
+        }
+    }
 }
 
 /// One sampled particle: position, ghost-node vector and outward normal, body frame.
@@ -45,6 +65,33 @@ pub struct MassProps {
     pub inertia: [f64; 3],
 }
 
+/// The circle of `radius` (m) in the x–z plane sampled at ±(k + ½)·`dp` from its centre: the
+/// points inside it, each with the radial wall vectors of its nearest circle point (on the
+/// centre: +x).
+fn circle_section(radius: f64, dp: f64, fill: Fill) -> Vec<Sample> {
+    let n = 2 * ((radius / dp - 1e-9).ceil() as usize).max(1);
+    let start = -0.5 * (n as f64 - 1.0) * dp;
+    let mut out = Vec::new();
+    for k in 0..n {
+        for i in 0..n {
+            let p = [start + i as f64 * dp, 0.0, start + k as f64 * dp];
+            let rho = (p[0] * p[0] + p[2] * p[2]).sqrt();
+            let depth = radius - rho;
+            if depth < 1e-6 * dp {
+                continue;
+            }
+            if let Fill::Layers(layers) = fill {
+                if depth > layers as f64 * dp - 1e-9 * dp {
+                    continue;
+                }
+            }
+            let u = if rho > 0.0 { [p[0] / rho, 0.0, p[2] / rho] } else { [1.0, 0.0, 0.0] };
+            out.push(Sample { pos: p, ghost: u.map(|v| 2.0 * depth * v), normal: u });
+        }
+    }
+    out
+}
+
 fn len(v: [f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
@@ -64,7 +111,8 @@ impl Shape {
                 let outside = len(q.map(|v| v.max(0.0)));
                 outside + q[0].max(q[1]).max(q[2]).min(0.0)
             }
-            Shape::Cylinder { radius, half_length } => {
+            Shape::Cylinder { radius, half_length, axis } => {
+                let p = axis.to_z(p);
                 let d = [(p[0] * p[0] + p[1] * p[1]).sqrt() - radius, p[2].abs() - half_length];
                 d[0].max(d[1]).min(0.0) + (d[0].max(0.0).powi(2) + d[1].max(0.0).powi(2)).sqrt()
             }
@@ -96,7 +144,8 @@ impl Shape {
                 }
                 (q, n)
             }
-            Shape::Cylinder { radius, half_length } => {
+            Shape::Cylinder { radius, half_length, axis } => {
+                let p = axis.to_z(p);
                 let rho = (p[0] * p[0] + p[1] * p[1]).sqrt();
                 let (dr, dc) = (radius - rho, half_length - p[2].abs());
                 let tol = 1e-9 * radius.max(*half_length);
@@ -114,7 +163,7 @@ impl Shape {
                     q[2] = sz * half_length;
                     n[2] = sz;
                 }
-                (q, n)
+                (axis.to_z(q), axis.to_z(n))
             }
             Shape::Sphere { radius } => {
                 let l = len(p);
@@ -135,7 +184,7 @@ impl Shape {
     fn half_extents(&self) -> [f64; 3] {
         match self {
             Shape::Cuboid { half } => *half,
-            Shape::Cylinder { radius, half_length } => [*radius, *radius, *half_length],
+            Shape::Cylinder { radius, half_length, axis } => axis.to_z([*radius, *radius, *half_length]),
             Shape::Sphere { radius } => [*radius; 3],
             Shape::Mesh { vertices, .. } => {
                 let mut h = [0.0f64; 3];
@@ -201,10 +250,15 @@ impl Shape {
         out
     }
 
-    /// Sample the x–z section (y = 0) of a box for a 2D case: round(L/dp) particles along x and
-    /// z, wall vectors in the x–z plane (the body is uniform across its width). Other shapes
-    /// are refused by the case validation; here they fall back to the 3D sampling.
+    /// Sample the x–z section (y = 0) of a body for a 2D case, with wall vectors in the x–z
+    /// plane (the body is uniform across its width): a box as [`Shape::sample`] does (round(L/dp)
+    /// particles along x and z), a cylinder along y its circle on the lattice of points at
+    /// ±(k + ½)·dp from the centre. Other shapes are refused by the case validation; here they
+    /// fall back to the 3D sampling.
     pub fn sample_section(&self, dp: f64, fill: Fill) -> Vec<Sample> {
+        if let Shape::Cylinder { radius, axis: Axis::Y, .. } = *self {
+            return circle_section(radius, dp, fill);
+        }
         let Shape::Cuboid { half } = self else { return self.sample(dp, fill) };
         let n = [0, 2].map(|a| ((2.0 * half[a] / dp).round() as usize).max(1));
         let s = [2.0 * half[0] / n[0] as f64, 2.0 * half[2] / n[1] as f64];
@@ -242,11 +296,10 @@ impl Shape {
     pub fn collider(&self) -> ColliderBuilder {
         match self {
             Shape::Cuboid { half } => ColliderBuilder::cuboid(half[0], half[1], half[2]),
-            Shape::Cylinder { radius, half_length } => {
-                // parry's cylinder runs along its local y: turn y onto the body z axis.
-                ColliderBuilder::cylinder(*half_length, *radius)
-                    .position(Pose::from_rotation(Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2)))
-            }
+            // parry's cylinder runs along its local y: turn y onto the body z axis.
+            Shape::Cylinder { radius, half_length, axis: Axis::Z } => ColliderBuilder::cylinder(*half_length, *radius)
+                .position(Pose::from_rotation(Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2))),
+            Shape::Cylinder { radius, half_length, axis: Axis::Y } => ColliderBuilder::cylinder(*half_length, *radius),
             Shape::Sphere { radius } => ColliderBuilder::ball(*radius),
             Shape::Mesh { vertices, triangles } => {
                 let v: Vec<Vector> = vertices.iter().map(|p| Vector::new(p[0], p[1], p[2])).collect();
@@ -272,11 +325,11 @@ impl Shape {
         let mut com = [com.x, com.y, com.z];
         let pi = mp.principal_inertia();
         let mut inertia = [pi.x, pi.y, pi.z].map(|v| v * mass / m1);
-        if let Shape::Cylinder { radius, half_length } = self {
-            // The collider is turned y → z: take the moments in body axes directly.
+        if let Shape::Cylinder { radius, half_length, axis } = self {
+            // Take the moments in body axes directly (the collider may be turned y → z).
             let (r2, l2) = (radius * radius, (2.0 * half_length).powi(2));
             let side = mass * (3.0 * r2 + l2) / 12.0;
-            inertia = [side, side, 0.5 * mass * r2];
+            inertia = axis.to_z([side, side, 0.5 * mass * r2]);
             com = [0.0; 3];
         }
         MassProps { mass, com, inertia }
@@ -286,7 +339,7 @@ impl Shape {
     pub fn volume(&self) -> f64 {
         match self {
             Shape::Cuboid { half } => 8.0 * half[0] * half[1] * half[2],
-            Shape::Cylinder { radius, half_length } => std::f64::consts::PI * radius * radius * 2.0 * half_length,
+            Shape::Cylinder { radius, half_length, .. } => std::f64::consts::PI * radius * radius * 2.0 * half_length,
             Shape::Sphere { radius } => 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3),
             Shape::Mesh { vertices, triangles } => {
                 let v: Vec<Vector> = vertices.iter().map(|p| Vector::new(p[0], p[1], p[2])).collect();

@@ -2,7 +2,7 @@
 //! with wall vectors pointing out of the surface.
 
 use coupling::mesh_io;
-use coupling::{Fill, Shape};
+use coupling::{Axis, Fill, Shape};
 
 /// A unit cube as OBJ text (outward faces, quads fanned into triangles).
 const CUBE_OBJ: &str = "v -0.5 -0.5 -0.5\nv 0.5 -0.5 -0.5\nv 0.5 0.5 -0.5\nv -0.5 0.5 -0.5\n\
@@ -27,7 +27,7 @@ fn volumes_and_inertia_match_closed_forms() {
     for k in 0..3 {
         assert!((got[k] - want[k]).abs() < 1e-9, "{got:?} vs {want:?}");
     }
-    let c = Shape::Cylinder { radius: 0.1, half_length: 0.25 };
+    let c = Shape::Cylinder { radius: 0.1, half_length: 0.25, axis: Axis::Z };
     assert!((c.volume() - std::f64::consts::PI * 0.01 * 0.5).abs() < 1e-12);
     let mc = c.uniform_mass(3.0);
     assert!((mc.inertia[2] - 0.5 * 3.0 * 0.01).abs() < 1e-12);
@@ -68,7 +68,7 @@ fn stl_ascii_and_obj_give_the_same_mesh_volume() {
 #[test]
 fn samples_lie_inside_with_ghosts_mirrored_across_the_surface() {
     let dp = 0.02;
-    for shape in [Shape::Cuboid { half: [0.1, 0.06, 0.05] }, Shape::Cylinder { radius: 0.08, half_length: 0.1 }, Shape::Sphere { radius: 0.1 }, mesh_cube(0.2)] {
+    for shape in [Shape::Cuboid { half: [0.1, 0.06, 0.05] }, Shape::Cylinder { radius: 0.08, half_length: 0.1, axis: Axis::Z }, Shape::Sphere { radius: 0.1 }, mesh_cube(0.2)] {
         let all = shape.sample(dp, Fill::Solid);
         let shell = shape.sample(dp, Fill::Layers(2));
         assert!(!all.is_empty() && shell.len() < all.len(), "{shape:?}");
@@ -91,4 +91,34 @@ fn samples_lie_inside_with_ghosts_mirrored_across_the_surface() {
     // A box's particle surface is its surface: n = L/dp particles per side, exactly its volume.
     let b = Shape::Cuboid { half: [0.1, 0.06, 0.05] };
     assert_eq!(b.sample(dp, Fill::Solid).len(), 10 * 6 * 5);
+}
+
+#[test]
+fn a_cylinder_across_a_2d_plane_is_sampled_as_its_circle() {
+    let (r, dp) = (1.0, 0.1);
+    let y = Shape::Cylinder { radius: r, half_length: 0.5, axis: Axis::Y };
+    let z = Shape::Cylinder { radius: r, half_length: 0.5, axis: Axis::Z };
+    // The same cylinder turned: distances, volume and inertia follow the axis.
+    assert!((y.signed_distance([0.3, 0.2, 0.4]) - z.signed_distance([0.3, 0.4, 0.2])).abs() < 1e-12);
+    assert!((y.signed_distance([0.0, 0.7, 0.0]) - 0.2).abs() < 1e-12, "the caps are at y = ±0.5");
+    assert!((y.volume() - z.volume()).abs() < 1e-12);
+    let (my, mz) = (y.uniform_mass(2.0), z.uniform_mass(2.0));
+    assert!((my.inertia[1] - 0.5 * 2.0 * r * r).abs() < 1e-12 && (my.inertia[1] - mz.inertia[2]).abs() < 1e-12);
+    assert!((my.inertia[0] - mz.inertia[0]).abs() < 1e-12 && (my.inertia[2] - mz.inertia[1]).abs() < 1e-12);
+    // Its section: points in the x–z plane inside the circle, radial wall vectors mirrored
+    // across it, the particles' area that of the circle.
+    let all = y.sample_section(dp, Fill::Solid);
+    let shell = y.sample_section(dp, Fill::Layers(3));
+    assert!(shell.len() < all.len());
+    for s in &all {
+        assert_eq!(s.pos[1], 0.0);
+        let rho = (s.pos[0].powi(2) + s.pos[2].powi(2)).sqrt();
+        assert!(rho < r);
+        let g = [s.pos[0] + s.ghost[0], s.pos[2] + s.ghost[2]];
+        assert!(((g[0].powi(2) + g[1].powi(2)).sqrt() - (2.0 * r - rho)).abs() < 1e-9, "ghost mirrored across the circle");
+        assert!(s.ghost[1] == 0.0 && s.normal[1] == 0.0 && (s.normal[0].powi(2) + s.normal[2].powi(2) - 1.0).abs() < 1e-12);
+    }
+    assert!(shell.iter().all(|s| r - (s.pos[0].powi(2) + s.pos[2].powi(2)).sqrt() <= 3.0 * dp));
+    let area = all.len() as f64 * dp * dp;
+    assert!((area - std::f64::consts::PI * r * r).abs() / (std::f64::consts::PI * r * r) < 0.02, "{} particles, area {area}", all.len());
 }

@@ -67,7 +67,7 @@ fn steps(w: &mut RigidBodies, n_obj: usize, t: &mut f64, steps: usize, dt: f64) 
 fn a_world_loaded_from_its_saved_state_takes_the_same_steps_bit_for_bit() {
     let shapes = vec![
         Shape::Cuboid { half: [0.02, 0.015, 0.01] },
-        Shape::Cylinder { radius: 0.012, half_length: 0.02 },
+        Shape::Cylinder { radius: 0.012, half_length: 0.02, axis: coupling::Axis::Z },
         Shape::Sphere { radius: 0.015 },
         tetra_mesh(0.04),
     ];
