@@ -40,14 +40,24 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let va = vel[a].xyz;
     let c = cell_coords(cell[a], P);
     let cs = P.cs;
-    let reach2 = (1.25 * P.dp) * (1.25 * P.dp);
+    let radius = 1.25 * P.dp;
+    let reach2 = radius * radius;
     let first_layer = 1.75 * P.dp;
+    // Only the neighbour cells that can hold a point within 1.25 dp of a (a cell is wider than
+    // that): the one below along an axis when a lies within 1.25 dp of its cell's lower face,
+    // the one above likewise (sph-core CellGrid::for_each_cell_within; about 5 of the 27 in 3D).
+    let x0 = vec3<i32>(select(0, lo(c.x), pa.x < radius), select(0, lo(c.y), pa.y < radius), select(0, lo(c.z), pa.z < radius));
+    let x1 = vec3<i32>(
+        select(0, hi(c.x, P.dimx), pa.x + radius > cs),
+        select(0, hi(c.y, P.dimy), pa.y + radius > cs),
+        select(0, hi(c.z, P.dimz), pa.z + radius > cs),
+    );
     var sum = vec3<f32>(0.0);
     var count = vec3<u32>(0u);
-    for (var dz = lo(c.z); dz <= hi(c.z, P.dimz); dz = dz + 1) {
-        for (var dy = lo(c.y); dy <= hi(c.y, P.dimy); dy = dy + 1) {
+    for (var dz = x0.z; dz <= x1.z; dz = dz + 1) {
+        for (var dy = x0.y; dy <= x1.y; dy = dy + 1) {
             let row = cell_index(vec3<u32>(0u, u32(i32(c.y) + dy), u32(i32(c.z) + dz)), P);
-            for (var dx = lo(c.x); dx <= hi(c.x, P.dimx); dx = dx + 1) {
+            for (var dx = x0.x; dx <= x1.x; dx = dx + 1) {
                 let nb = u32(i32(row) + i32(c.x) + dx);
                 let o = vec3<f32>(pa.x + -f32(dx) * cs, pa.y + -f32(dy) * cs, pa.z + -f32(dz) * cs);
                 for (var bi = bins[2u * nb + 1u]; bi < bins[2u * nb + 2u]; bi = bi + 1u) {
