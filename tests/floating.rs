@@ -1,7 +1,8 @@
 //! Floating bodies coupled with SPH (2D, x–z section of a body of given width): a box of
 //! density 500 floats at half its height; the 1:40 container's section (W/H = 0.94, mean
 //! density 378 kg/m³) capsizes as a uniform box and floats upright with a lowered centre of
-//! gravity (PROVENANCE.md of the Stolle et al. 2018 data: W/H < √(6s(1 − s)) = 1.19).
+//! gravity (PROVENANCE.md of the Stolle et al. 2018 data: W/H < √(6s(1 − s)) = 1.19); a heavy
+//! cylinder across the plane sinks through the free surface as Fekken's VOF solution has it.
 
 use debris_sph::case::Case;
 use debris_sph::run::sample_gauges;
@@ -153,7 +154,6 @@ fn the_container_section_capsizes_as_a_uniform_box_and_floats_upright_with_a_low
     assert!(l.0.abs() < 3.0 && max_tilt(&low) < 15.0, "the ballasted box did not stay upright: mean heel {:.1}°, largest {:.1}°", l.0, max_tilt(&low));
 }
 
-
 /// (T, value) points of a reference table in `tests/data/floating_cylinder`.
 fn cylinder_reference(name: &str) -> Vec<(f64, f64)> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/floating_cylinder").join(name);
@@ -184,7 +184,7 @@ fn rms_against(run: &[(f64, f64)], reference: &[(f64, f64)], t_max: f64) -> f64 
 /// T = t·√(g/R) = 4: the centre's displacement and velocity against Fekken's VOF solution (and
 /// the velocity beside the potential-flow one of Moyo & Greenhow, which parts from both after
 /// T ≈ 1.5). At R/5 the RMS differences are 0.089 R and 0.048 √(gR), at R/10 0.030 R and 0.018
-/// √(gR) (docs/validation.md).
+/// √(gR) (docs/coupling.md).
 #[test]
 fn a_heavy_cylinder_sinks_through_the_surface_as_the_vof_solution_does() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/floating-cylinder-2d.toml");
