@@ -6,23 +6,12 @@ use debris_sph::case::Case;
 use sph_core::ParticleKind;
 use std::path::Path;
 
-fn read_csv(name: &str) -> Vec<(f64, f64)> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/dambreak_surge_front").join(name);
-    let text = std::fs::read_to_string(&path).unwrap();
-    text.lines()
-        .filter(|l| !l.starts_with('#') && !l.chars().next().is_some_and(|c| c.is_alphabetic()) && !l.trim().is_empty())
-        .map(|l| {
-            let mut it = l.split(',').map(|v| v.trim().parse::<f64>().unwrap());
-            (it.next().unwrap(), it.next().unwrap())
-        })
-        .collect()
-}
+#[path = "common/series.rs"]
+mod series;
+use series::interp;
 
-fn interp(series: &[(f64, f64)], t: f64) -> f64 {
-    let i = series.iter().position(|&(x, _)| x >= t).expect("inside the simulated range");
-    let (t0, z0) = series[i - 1];
-    let (t1, z1) = series[i];
-    z0 + (z1 - z0) * (t - t0) / (t1 - t0)
+fn read_csv(name: &str) -> Vec<(f64, f64)> {
+    series::read_pairs("dambreak_surge_front", name)
 }
 
 #[test]

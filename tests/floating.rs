@@ -7,6 +7,9 @@
 use debris_sph::case::Case;
 use debris_sph::run::sample_gauges;
 
+#[path = "common/series.rs"]
+mod series;
+
 fn tank(name: &str, dp: f64, width: f64, depth: f64, body: &str) -> String {
     format!(
         r#"name = "{name}"
@@ -156,26 +159,14 @@ fn the_container_section_capsizes_as_a_uniform_box_and_floats_upright_with_a_low
 
 /// (T, value) points of a reference table in `tests/data/floating_cylinder`.
 fn cylinder_reference(name: &str) -> Vec<(f64, f64)> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/floating_cylinder").join(name);
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .filter(|l| !l.starts_with('#') && l.starts_with(|c: char| c.is_ascii_digit() || c == '-'))
-        .map(|l| {
-            let (a, b) = l.split_once(',').unwrap();
-            (a.trim().parse().unwrap(), b.trim().parse().unwrap())
-        })
-        .collect()
+    series::read_pairs("floating_cylinder", name)
 }
 
-/// RMS of `run` − `reference` over the reference points with T ≤ `t_max` (`run` interpolated).
+/// RMS of `run` − `reference` over the reference points inside the run with T ≤ `t_max` (`run`
+/// interpolated).
 fn rms_against(run: &[(f64, f64)], reference: &[(f64, f64)], t_max: f64) -> f64 {
-    let at = |t: f64| {
-        let i = run.partition_point(|p| p.0 < t).clamp(1, run.len() - 1);
-        let ((t0, y0), (t1, y1)) = (run[i - 1], run[i]);
-        y0 + (y1 - y0) * (t - t0) / (t1 - t0)
-    };
-    let d: Vec<f64> = reference.iter().filter(|p| p.0 >= run[0].0 && p.0 <= t_max).map(|p| at(p.0) - p.1).collect();
+    let t_end = run[run.len() - 1].0.min(t_max);
+    let d: Vec<f64> = reference.iter().filter(|p| p.0 >= run[0].0 && p.0 <= t_end).map(|p| series::interp(run, p.0) - p.1).collect();
     (d.iter().map(|e| e * e).sum::<f64>() / d.len() as f64).sqrt()
 }
 

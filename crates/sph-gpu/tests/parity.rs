@@ -200,22 +200,22 @@ fn the_penetration_control_matches_the_cpu() {
 /// of each particle, and there it must still find the wall below.
 #[test]
 fn the_penetration_control_in_3d_matches_the_cpu() {
-    assert_penetration_parity("3D jet at a one-layer no-slip floor, penetration control", || jet_3d_with_grid_at(-0.1), 100);
-    assert_penetration_parity("the same, a cell face between the floor and the fluid", || jet_3d_with_grid_at(Z_FACE_ABOVE_FLOOR), 100);
+    assert_penetration_parity("3D jet at a one-layer no-slip floor, penetration control", || jet_3d(false), 100);
+    assert_penetration_parity("the same, a cell face between the floor and the fluid", || jet_3d(true), 100);
 }
 
-/// The 3D jet with the grid's origin (the domain's lower corner) at z = `z0`, m.
-fn jet_3d_with_grid_at(z0: f64) -> common::Scene {
+/// The 3D jet; with `face_on_floor`, the grid's origin (the domain's lower corner) three cells
+/// below z = 0, so that a cell face lies on the floor's surface, its particles below it and the
+/// fluid above (without the cell below, the GPU pass corrects 36 of the CPU's 48).
+fn jet_3d(face_on_floor: bool) -> common::Scene {
     let (params, particles, objects, rest) = common::jet_at_floor_in(Dim::Three, ArtificialViscosity { alpha: 0.01, boundary_factor: 1.0 }.into());
+    if !face_on_floor {
+        return (params, particles, objects, rest);
+    }
     let mut settings = params.settings;
-    settings.domain_min[2] = z0;
+    settings.domain_min[2] = -3.0 * params.cell_size;
     (sph_core::Params::new(settings), particles, objects, rest)
 }
-
-/// Three cells of 2h (h = √3·dp, dp = 0.01 m) below z = 0: a cell face on the floor's surface,
-/// its particles below it and the fluid above (without the cell below, the GPU pass corrects 36
-/// of the CPU's 48).
-const Z_FACE_ABOVE_FLOOR: f64 = -3.0 * 2.0 * 1.7320508075688772 * 0.01;
 
 /// The penetration control against a moving wall: the jet onto a floor rising at 1 m/s, the
 /// approach taken relative to the wall's velocity on both backends.
