@@ -128,12 +128,15 @@ pub struct ConvergenceRow {
     pub wall_s: f64,
     pub particle_steps: u64,
     /// RMS of (this run − the finest run of its variant) over the finest run's samples, divided
-    /// by the finest series' range or its mean magnitude, whichever is larger; 0 for the finest.
+    /// by the finest series' range or its mean magnitude, whichever is larger (a body's position:
+    /// by the range alone, the distance it travels); 0 for the finest.
     pub error: f64,
     /// RMS of (this run − reference) over the reference points, divided by the reference's
-    /// range or mean magnitude, whichever is larger (NaN without reference data).
+    /// range or mean magnitude, whichever is larger (a body's position: by the range alone);
+    /// NaN without reference data.
     pub reference_error: f64,
-    /// Largest |run / reference − 1| over the reference points (NaN without reference data).
+    /// Largest |run / reference − 1| over the reference points (a body's position: the largest
+    /// |run − reference| over the reference's range); NaN without reference data.
     pub reference_deviation: f64,
     /// Largest value of the series (its unit).
     pub peak: f64,
@@ -182,13 +185,38 @@ fn interp(s: &[(f64, f64)], t: f64) -> f64 {
     }
 }
 
-/// The scale errors are measured against: the range of `values`, or their mean magnitude where
-/// that is larger (a nearly constant series, such as the pressure in a still tank).
-fn scale(values: impl Iterator<Item = f64>) -> f64 {
-    let v: Vec<f64> = values.filter(|x| x.is_finite()).collect();
-    let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
-    let mean_abs = v.iter().map(|x| x.abs()).sum::<f64>() / v.len().max(1) as f64;
-    (hi - lo).max(mean_abs).max(f64::MIN_POSITIVE)
+/// How a measure's errors are normalised.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Scale {
+    /// By the range of the values, or their mean magnitude where that is larger (a nearly
+    /// constant series, such as the pressure in a still tank); deviations relative to each value.
+    RangeOrMagnitude,
+    /// By the range alone: a position in the case's frame, whose magnitude says where the
+    /// origin was put, not how far the body went; deviations over the range too.
+    Travel,
+}
+
+impl Scale {
+    fn of(measure: &MeasureSpec) -> Scale {
+        if measure.is_position_in_case_frame() {
+            Scale::Travel
+        } else {
+            Scale::RangeOrMagnitude
+        }
+    }
+
+    /// The scale errors are measured against, from `values`.
+    fn of_values(self, values: impl Iterator<Item = f64>) -> f64 {
+        let v: Vec<f64> = values.filter(|x| x.is_finite()).collect();
+        let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
+        let range = if v.is_empty() { 0.0 } else { hi - lo };
+        let mean_abs = v.iter().map(|x| x.abs()).sum::<f64>() / v.len().max(1) as f64;
+        match self {
+            Scale::RangeOrMagnitude => range.max(mean_abs),
+            Scale::Travel => range,
+        }
+        .max(f64::MIN_POSITIVE)
+    }
 }
 
 /// NaN for no values (a measure that gave nothing finite is not an error of 0).
@@ -199,9 +227,9 @@ fn rms(d: &[f64]) -> f64 {
     (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt()
 }
 
-/// (normalised RMS error, largest relative deviation) of `series` against the reference points
-/// that fall inside the simulated time.
-fn against_reference(series: &[(f64, f64)], reference: &ReferencePoints) -> (f64, f64) {
+/// (normalised RMS error, largest deviation) of `series` against the reference points that fall
+/// inside the simulated time.
+fn against_reference(series: &[(f64, f64)], reference: &ReferencePoints, how: Scale) -> (f64, f64) {
     let (t0, t1) = (series.first().map_or(0.0, |p| p.0), series.last().map_or(0.0, |p| p.0));
     let points: Vec<(f64, f64)> = match reference {
         ReferencePoints::Table(rows) => rows.iter().copied().filter(|p| p.0 >= t0 && p.0 <= t1).collect(),
@@ -211,8 +239,12 @@ fn against_reference(series: &[(f64, f64)], reference: &ReferencePoints) -> (f64
         return (f64::NAN, f64::NAN);
     }
     let d: Vec<f64> = points.iter().map(|&(t, v)| interp(series, t) - v).filter(|x| x.is_finite()).collect();
-    let deviation = points.iter().filter(|p| p.1 != 0.0).map(|&(t, v)| (interp(series, t) / v - 1.0).abs()).fold(f64::NAN, f64::max);
-    (rms(&d) / scale(points.iter().map(|p| p.1)), deviation)
+    let scale = how.of_values(points.iter().map(|p| p.1));
+    let deviation = match how {
+        Scale::RangeOrMagnitude => points.iter().filter(|p| p.1 != 0.0).map(|&(t, v)| (interp(series, t) / v - 1.0).abs()).fold(f64::NAN, f64::max),
+        Scale::Travel => d.iter().map(|x| x.abs() / scale).fold(f64::NAN, f64::max),
+    };
+    (rms(&d) / scale, deviation)
 }
 
 /// Run `base` (and each variant) at each of the spec's spacings and compare the measure.
@@ -278,7 +310,7 @@ pub fn convergence(base: &Case, spec: &StudySpec, progress: &mut dyn FnMut(&Stud
             }
         }
         let (finest_row, finest) = runs.last().expect("two runs").clone();
-        let range = scale(finest.iter().map(|s| s.1));
+        let range = Scale::of(&measure).of_values(finest.iter().map(|s| s.1));
         let mut mine: Vec<ConvergenceRow> = Vec::new();
         for (mut row, series) in runs {
             let d: Vec<f64> = finest.iter().map(|&(t, v)| interp(&series, t) - v).filter(|x| x.is_finite()).collect();
@@ -372,7 +404,7 @@ fn run_one(
     };
     let wall_s = start.elapsed().as_secs_f64();
     let st = sim.stats();
-    let (mut reference_error, mut reference_deviation) = reference.map_or((f64::NAN, f64::NAN), |r| against_reference(&series, r));
+    let (mut reference_error, mut reference_deviation) = reference.map_or((f64::NAN, f64::NAN), |r| against_reference(&series, r, Scale::of(measure)));
     if failure.is_some() {
         (reference_error, reference_deviation) = (f64::NAN, f64::NAN);
     }
@@ -425,10 +457,13 @@ fn num(v: f64, digits: usize) -> String {
 impl Convergence {
     /// The tables as markdown.
     pub fn markdown(&self) -> String {
-        let mut s = format!("Measure `{}`, {}; error = RMS(run − finest run of the variant) / max(range, mean |value|) of the finest.\n", self.measure, self.quantity);
+        // A body's position is normalised by its travel (the range): see `Scale`.
+        let travel = MeasureSpec::parse(&self.measure).is_ok_and(|m| m.is_position_in_case_frame());
+        let (norm, deviation) = if travel { ("range (the body's travel)", "largest |run − reference| / range") } else { ("max(range, mean |value|)", "largest |run / reference − 1|") };
+        let mut s = format!("Measure `{}`, {}; error = RMS(run − finest run of the variant) / {norm} of the finest.\n", self.measure, self.quantity);
         if let Some((name, desc)) = &self.reference {
             s.push_str(&format!(
-                "Reference `{name}`{}: error = RMS(run − reference) / max(range, mean |value|) of the reference points; deviation = largest |run / reference − 1|.\n",
+                "Reference `{name}`{}: error = RMS(run − reference) / {norm} of the reference points; deviation = {deviation}.\n",
                 if desc.is_empty() { String::new() } else { format!(" ({desc})") }
             ));
         }
@@ -486,19 +521,31 @@ mod tests {
         let series: Vec<(f64, f64)> = (0..=4).map(|k| (0.25 * k as f64, 0.25 * k as f64)).collect();
         // Reference points at t = 0.5 (0.4) and 0.875 (1.0); t = 2 lies past the run and is left out.
         let table = ReferencePoints::Table(vec![(0.5, 0.4), (0.875, 1.0), (2.0, 5.0)]);
-        let (e, dev) = against_reference(&series, &table);
+        let (e, dev) = against_reference(&series, &table, Scale::RangeOrMagnitude);
         let d = [0.5 - 0.4, 0.875 - 1.0];
         let expect = ((d[0] * d[0] + d[1] * d[1]) / 2.0f64).sqrt() / 0.7; // scale: mean |ref| 0.7 > range 0.6
         assert!((e - expect).abs() < 1e-12, "{e} against {expect}");
         assert!((dev - 0.25).abs() < 1e-12, "largest |run/ref − 1|: 0.5/0.4 − 1 = 0.25, got {dev}");
         // A constant 0.5 compared at the samples with 0.25 ≤ t ≤ 0.75: differences −0.25, 0, 0.25.
         let c = ReferencePoints::Constant { value: 0.5, t_min: 0.25, t_max: 0.75 };
-        let (e, dev) = against_reference(&series, &c);
+        let (e, dev) = against_reference(&series, &c, Scale::RangeOrMagnitude);
         assert!((e - (0.125f64 / 3.0).sqrt() / 0.5).abs() < 1e-12, "{e}");
         assert!((dev - 0.5).abs() < 1e-12, "{dev}");
         // No point inside the run: no error, rather than a zero.
-        let (e, dev) = against_reference(&series, &ReferencePoints::Table(vec![(3.0, 1.0)]));
+        let (e, dev) = against_reference(&series, &ReferencePoints::Table(vec![(3.0, 1.0)]), Scale::RangeOrMagnitude);
         assert!(e.is_nan() && dev.is_nan());
+        // A body's position: the same table measured against its travel (range 0.6), wherever
+        // the origin is — moving run and reference by 100 m changes neither figure.
+        for offset in [0.0, 100.0] {
+            let moved: Vec<(f64, f64)> = series.iter().map(|&(t, v)| (t, v + offset)).collect();
+            let table = ReferencePoints::Table(vec![(0.5, 0.4 + offset), (0.875, 1.0 + offset), (2.0, 5.0 + offset)]);
+            let (e, dev) = against_reference(&moved, &table, Scale::Travel);
+            let expect = ((d[0] * d[0] + d[1] * d[1]) / 2.0f64).sqrt() / 0.6;
+            assert!((e - expect).abs() < 1e-9, "offset {offset}: {e} against {expect}");
+            assert!((dev - 0.125 / 0.6).abs() < 1e-9, "offset {offset}: largest |run − ref| 0.125 over 0.6, got {dev}");
+        }
+        assert_eq!(Scale::of(&MeasureSpec::parse("body:cube:x").unwrap()), Scale::Travel);
+        assert_eq!(Scale::of(&MeasureSpec::FrontX), Scale::RangeOrMagnitude);
     }
 
     #[test]

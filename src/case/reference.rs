@@ -38,6 +38,14 @@ impl MeasureSpec {
         Ok(MeasureSpec::Gauge(text.to_string()))
     }
 
+    /// Whether the value is a position in the case's coordinate frame, whose origin is where the
+    /// case file put it: its errors are then measured against the distance travelled (the
+    /// range), since its magnitude depends on that origin. A floating body's centre is one; a
+    /// surge front is not (it is measured from the column's back wall, as Martin & Moyce's Z).
+    pub fn is_position_in_case_frame(&self) -> bool {
+        matches!(self, MeasureSpec::Body { .. })
+    }
+
     /// The name the measure is written with.
     pub fn label(&self) -> String {
         match self {
