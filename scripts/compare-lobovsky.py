@@ -15,6 +15,10 @@ floor and the downstream wall (a negative u is flow away from the wall along the
 pressure of the wall's first particle layer at z = 1-2 cm and 2-3 cm.
 With --png, plots p / (rho g H) against t/T over 2.3-3.6 with the band; --smooth plots each run's
 running mean over MS milliseconds instead of the raw samples (the printed figures stay raw).
+Given several runs at one dp (realisations of one setting, say: scripts/lobovsky-ensemble.sh), a
+line per dp sums them up: the median, smallest and largest raw peak and how many fall inside the
+experiments' peak band (the largest values of their 2.5 % and 97.5 % curves), and the same for the
+window's mean; with --png, PLOT-ensemble.png beside the plot shows them against the two bands.
 """
 import csv
 import sys
@@ -86,7 +90,7 @@ def main():
     for k, name in enumerate(("2.5 %", "50 %", "97.5 %"), start=1):
         tenths = " ".join(f"{window_means(b[:, 0], b[:, k], lo, hi):.3f}" for lo, hi in zip(edges[:-1], edges[1:]))
         print(f"  {name:7s} {tenths}  whole {window_means(b[:, 0], b[:, k], *WINDOW):.3f}")
-    runs = []
+    runs, by_dp = [], {}
     for a in args:
         path, _, label = a.partition("=")
         with h5py.File(path, "r") as f:
@@ -111,6 +115,19 @@ def main():
         )
         if corner:
             print("  " + corner)
+        by_dp.setdefault(dp, []).append((float(p[k]), float(np.nanmean(p[w]))))
+    ensembles = {dp: v for dp, v in sorted(by_dp.items(), reverse=True) if len(v) > 1}
+    peak_band = (np.nanmax(b[:, 1]), np.nanmax(b[:, 3]))
+    mean_band = (window_means(b[:, 0], b[:, 1], *WINDOW), window_means(b[:, 0], b[:, 3], *WINDOW))
+
+    def summary(name, v, lo_hi):
+        inside = sum(lo_hi[0] <= x <= lo_hi[1] for x in v)
+        return (f"{name} median {np.median(v):.3f} ({min(v):.3f} .. {max(v):.3f}), "
+                f"{inside} of {len(v)} inside {lo_hi[0]:.3f}-{lo_hi[1]:.3f}")
+
+    for dp, v in ensembles.items():
+        print(f"ensemble at dp = H/{H / dp:.0f}, {len(v)} runs: " + summary("peak", [x[0] for x in v], peak_band) + "; "
+              + summary(f"mean t/T {WINDOW[0]}-{WINDOW[1]}", [x[1] for x in v], mean_band))
     if png:
         import matplotlib
 
@@ -137,6 +154,25 @@ def main():
         fig.tight_layout()
         fig.savefig(png, dpi=120)
         print(f"wrote {png}")
+        if ensembles:
+            fig, axes = plt.subplots(1, 2, figsize=(9, 4))
+            names = [f"H/{H / dp:.0f}" for dp in ensembles]
+            for ax, col, band_, what in ((axes[0], 0, peak_band, "raw peak"), (axes[1], 1, mean_band, f"mean, t/T {WINDOW[0]}-{WINDOW[1]}")):
+                ax.axhspan(*band_, color="0.85", label="experiments, 2.5-97.5 %")
+                for i, v in enumerate(ensembles.values()):
+                    y = [x[col] for x in v]
+                    ax.plot(i + np.linspace(-0.15, 0.15, len(y)), y, "o", ms=5, color="tab:blue", label="runs" if i == 0 else None)
+                    ax.plot([i - 0.25, i + 0.25], [np.median(y)] * 2, color="k", lw=1.5, label="median" if i == 0 else None)
+                ax.set_xticks(range(len(names)), [f"{n}\n({len(v)} runs)" for n, v in zip(names, ensembles.values())])
+                ax.set_xlim(-0.6, len(names) - 0.4)
+                ax.set_ylabel(f"p / (rho g H), sensor 2, {what}")
+                if col == 0:
+                    ax.set_yscale("log")
+                ax.legend(fontsize=8)
+            fig.tight_layout()
+            ens_png = png.with_name(png.stem + "-ensemble.png")
+            fig.savefig(ens_png, dpi=120)
+            print(f"wrote {ens_png}")
 
 
 if __name__ == "__main__":

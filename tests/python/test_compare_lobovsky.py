@@ -45,3 +45,17 @@ def test_compare_lobovsky_reports_the_run_against_the_band(tmp_path):
     assert re.search(r"t = 0\.6\d\d s: inflow at x = 1\.40 m depth [\d.]+ mm", out), out
     assert re.search(r"corner fluid \(x > 1\.59 m, z < 0\.02 m\) mean u [+-][\d.]+", out), out
     assert png.stat().st_size > 10_000
+    # Two runs (here the same file twice): the ensemble line sums them up against the band.
+    out = subprocess.run([sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), f"{run}=a", f"{run}=b",
+                          "--png", str(tmp_path / "two.png")],
+                         capture_output=True, text=True, check=True).stdout
+    ens = re.search(r"ensemble at dp = H/20, 2 runs: peak median ([\d.]+) \(([\d.]+) \.\. ([\d.]+)\), (\d) of 2 inside 1\.77\d-2\.03\d; "
+                    r"mean t/T 2\.8-3\.5 median ([\d.]+) \(([\d.]+) \.\. ([\d.]+)\), (\d) of 2 inside 0\.706-0\.949", out)
+    assert ens, out
+    p_med, p_lo, p_hi, p_in, m_med, m_lo, m_hi, m_in = (float(x) for x in ens.groups())
+    assert p_med == p_lo == p_hi == peak and p_in == (2 if 1.77 <= peak <= 2.03 else 0)
+    assert m_med == m_lo == m_hi == mean and m_in == (2 if 0.706 <= mean <= 0.949 else 0)
+    assert (tmp_path / "two-ensemble.png").stat().st_size > 10_000
+    assert "ensemble" not in re.sub(r"wrote .*", "", subprocess.run(
+        [sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), f"{run}=one"], capture_output=True, text=True, check=True).stdout), \
+        "one run is no ensemble"
