@@ -1,6 +1,6 @@
 //! The 2D dam break of `cases/dambreak-2d.toml` (column L = 0.146 m, H = 2L, dp = L/40): its surge
 //! front against the Koshizuka & Oka MPS solution of the same idealised release, and against the
-//! Martin & Moyce (1952) experiments, for T = t·√(2g/L) ≤ 2.5.
+//! Martin & Moyce (1952) experiments and Koshizuka & Oka's (1996), for T = t·√(2g/L) ≤ 2.5.
 
 use debris_sph::case::Case;
 use sph_core::ParticleKind;
@@ -49,11 +49,28 @@ fn dambreak_front_matches_references() {
         lo = lo.min(e);
         hi = hi.max(e);
     }
-    println!("worst against the MPS solution: {:.1} %; against Martin & Moyce: {:+.1} % .. {:+.1} %", 100.0 * worst_mps, 100.0 * lo, 100.0 * hi);
+    // Koshizuka & Oka's own experiment, with the case's column (L = 0.146 m): the MPS solution
+    // above runs ahead of it too (by 7–17 % at its points for T 0.77–2.32).
+    let (mut ko_lo, mut ko_hi) = (f64::MAX, f64::MIN);
+    for &(t, z) in read_csv("koshizuka_oka1996_exp_pysph.csv").iter().filter(|p| p.0 >= 0.7 && p.0 <= 2.5) {
+        let e = interp(&front, t) / z - 1.0;
+        println!("K&O exp. T = {t:.3}: Z = {z:.3}, here {:.3} ({:+.1} %)", interp(&front, t), 100.0 * e);
+        ko_lo = ko_lo.min(e);
+        ko_hi = ko_hi.max(e);
+    }
+    println!(
+        "worst against the MPS solution: {:.1} %; against Martin & Moyce: {:+.1} % .. {:+.1} %; against Koshizuka & Oka's experiment: {:+.1} % .. {:+.1} %",
+        100.0 * worst_mps,
+        100.0 * lo,
+        100.0 * hi,
+        100.0 * ko_lo,
+        100.0 * ko_hi
+    );
     // The same idealised problem solved by MPS: the front agrees within 5 %.
     assert!(worst_mps < 0.05, "front off the MPS solution by {:.1} %", 100.0 * worst_mps);
     // The experiments (finite gate removal, real floors) are slower than any instantaneous
     // inviscid release: the front must run ahead of them, by no more than 25 %.
     assert!(lo > 0.0 && hi < 0.25, "front against Martin & Moyce: {:+.1} % .. {:+.1} %", 100.0 * lo, 100.0 * hi);
+    assert!(ko_lo > 0.0 && ko_hi < 0.25, "front against Koshizuka & Oka's experiment: {:+.1} % .. {:+.1} %", 100.0 * ko_lo, 100.0 * ko_hi);
     assert_eq!(sim.stats().removed_total(), 0);
 }
