@@ -33,31 +33,25 @@ fn dambreak_front_matches_references() {
             front.push((sim.time() * t_scale, (x + 0.5 * dp) / l));
         }
     }
-    let mps = read_csv("koshizuka_oka1996_MPS_numerical_pysph.csv");
-    let mut worst_mps: f64 = 0.0;
-    for &(t, z) in mps.iter().filter(|p| p.0 >= 0.8 && p.0 <= 2.5) {
-        let e = interp(&front, t) / z - 1.0;
-        println!("K&O MPS  T = {t:.3}: Z = {z:.3}, here {:.3} ({:+.1} %)", interp(&front, t), 100.0 * e);
-        worst_mps = worst_mps.max(e.abs());
-    }
+    // Z here / Z there − 1 at the reference points with T in [t_min, 2.5], printed; (smallest, largest).
+    let ahead = |label: &str, points: &[(f64, f64)], t_min: f64| {
+        let (mut lo, mut hi) = (f64::MAX, f64::MIN);
+        for &(t, z) in points.iter().filter(|p| p.0 >= t_min && p.0 <= 2.5) {
+            let e = interp(&front, t) / z - 1.0;
+            println!("{label:8} T = {t:.3}: Z = {z:.3}, here {:.3} ({:+.1} %)", interp(&front, t), 100.0 * e);
+            lo = lo.min(e);
+            hi = hi.max(e);
+        }
+        (lo, hi)
+    };
+    let (mps_lo, mps_hi) = ahead("K&O MPS", &read_csv("koshizuka_oka1996_MPS_numerical_pysph.csv"), 0.8);
+    let worst_mps = mps_lo.abs().max(mps_hi.abs());
     let mut mm: Vec<(f64, f64)> = read_csv("martin_moyce1952_n2_2_a1p125in.csv");
     mm.extend(read_csv("martin_moyce1952_n2_2_a2p25in.csv"));
-    let (mut lo, mut hi) = (f64::MAX, f64::MIN);
-    for &(t, z) in mm.iter().filter(|p| p.0 <= 2.5) {
-        let e = interp(&front, t) / z - 1.0;
-        println!("M&M      T = {t:.3}: Z = {z:.3}, here {:.3} ({:+.1} %)", interp(&front, t), 100.0 * e);
-        lo = lo.min(e);
-        hi = hi.max(e);
-    }
+    let (lo, hi) = ahead("M&M", &mm, f64::MIN);
     // Koshizuka & Oka's own experiment, with the case's column (L = 0.146 m): the MPS solution
     // above runs ahead of it too (by 7–17 % at its points for T 0.77–2.32).
-    let (mut ko_lo, mut ko_hi) = (f64::MAX, f64::MIN);
-    for &(t, z) in read_csv("koshizuka_oka1996_exp_pysph.csv").iter().filter(|p| p.0 >= 0.7 && p.0 <= 2.5) {
-        let e = interp(&front, t) / z - 1.0;
-        println!("K&O exp. T = {t:.3}: Z = {z:.3}, here {:.3} ({:+.1} %)", interp(&front, t), 100.0 * e);
-        ko_lo = ko_lo.min(e);
-        ko_hi = ko_hi.max(e);
-    }
+    let (ko_lo, ko_hi) = ahead("K&O exp.", &read_csv("koshizuka_oka1996_exp_pysph.csv"), 0.7);
     println!(
         "worst against the MPS solution: {:.1} %; against Martin & Moyce: {:+.1} % .. {:+.1} %; against Koshizuka & Oka's experiment: {:+.1} % .. {:+.1} %",
         100.0 * worst_mps,
