@@ -2,6 +2,7 @@
 Ctrl-C, ensembles on Dask."""
 import os
 import subprocess
+import tomllib
 from pathlib import Path
 
 import h5py
@@ -142,6 +143,16 @@ def test_a_case_built_from_a_dict_runs(tmp_path):
     assert r.finished
     with pytest.raises(ds.CaseError, match="dp"):
         ds.Case.from_dict({**spec, "dp": 0})
+
+
+def test_keys_that_need_each_other_pass_in_either_order():
+    """mDBC walls need three layers in 3D: either order of the two keys passes, one alone fails."""
+    cube = ds.Case.load(ROOT / "cases" / "dambreak-cube.toml")
+    for keys in [{"formulation.boundary": "mdbc", "wall[0].layers": 3}, {"wall[0].layers": 3, "formulation.boundary": "mdbc"}]:
+        text = tomllib.loads(cube.with_(keys).to_toml())
+        assert text["wall"][0]["layers"] == 3 and text["formulation"]["boundary"] == "mdbc"
+    with pytest.raises(ds.CaseError, match="at least 3 layers"):
+        cube.with_({"formulation.boundary": "mdbc", "wall[0].layers": 2})
 
 
 SIGINT_SCRIPT = r'''

@@ -93,6 +93,13 @@ impl NativeCase {
         self.inner.set_key(key, v, "Python").map_err(case_err)
     }
 
+    /// Set several keys, each (key, value), in place: keys that only make sense together (mDBC
+    /// walls and the layers they need) pass in either order (`Case::set_keys`).
+    fn set_many(&mut self, items: Vec<(String, Bound<'_, PyAny>)>) -> PyResult<()> {
+        let settings = items.iter().map(|(k, v)| Ok((k.clone(), to_toml(v)?))).collect::<PyResult<Vec<_>>>()?;
+        self.inner.set_keys(&settings, "Python").map_err(case_err)
+    }
+
     fn to_toml(&self) -> PyResult<String> {
         self.inner.to_toml().map_err(case_err)
     }

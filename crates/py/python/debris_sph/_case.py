@@ -56,8 +56,8 @@ class Case:
         for k, v in keys.items():
             _flatten(k.replace("__", "."), v, flat)
         native = NativeCase.from_toml(self._native.to_toml(), self._native.origin, self._native.base_dir)
-        for k, v in flat.items():
-            native.set(k, v)
+        # Checked after each key, in whichever order passes (mDBC walls and their layers).
+        native.set_many(list(flat.items()))
         # Keep the record of what was overridden, earlier overrides included.
         case = Case(native)
         case._overrides = self.overrides() + [(k, "Python") for k in flat]
