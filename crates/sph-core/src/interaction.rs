@@ -211,9 +211,10 @@ pub enum PairScheme {
     /// computed twice, once for each particle.
     #[default]
     Gather,
-    /// Each pair computed once, for both particles (`symmetric_pairs.rs`): 11.7–13.5 % less CPU
-    /// time at 2.6e5–8.1e5 particles of CaseDambreak, little or none at 4e4 and on the 3D Stolle
-    /// scene, more on scenes of mostly wall particles (BENCHMARKS.md).
+    /// Each pair computed once, for both particles (`symmetric_pairs.rs`): on an AVX2 CPU 11.7–13.5 %
+    /// less CPU time at 2.6e5–8.1e5 particles of CaseDambreak, little or none at 4e4 and on the
+    /// 3D Stolle scene, more on scenes of mostly wall particles; with AVX-512 12–15 % more at 4e4,
+    /// 1.7 % less at 3.1e5 (BENCHMARKS.md).
     Symmetric,
 }
 
