@@ -146,7 +146,7 @@ def test_a_case_built_from_a_dict_runs(tmp_path):
 
 
 def test_keys_that_need_each_other_pass_in_either_order():
-    """mDBC walls need three layers in 3D: either order of the two keys passes, one alone fails."""
+    """mDBC walls need three layers in 3D: the two keys pass in either order, two layers fail."""
     cube = ds.Case.load(ROOT / "cases" / "dambreak-cube.toml")
     for keys in [{"formulation.boundary": "mdbc", "wall[0].layers": 3}, {"wall[0].layers": 3, "formulation.boundary": "mdbc"}]:
         text = tomllib.loads(cube.with_(keys).to_toml())

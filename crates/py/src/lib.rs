@@ -87,14 +87,9 @@ impl NativeCase {
         Ok(NativeCase { inner: Case::from_text_in(&text, origin, base_dir).map_err(case_err)? })
     }
 
-    /// Set one key (dotted path, list items by index) to a Python value, in place.
-    fn set(&mut self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
-        let v = to_toml(value)?;
-        self.inner.set_key(key, v, "Python").map_err(case_err)
-    }
-
-    /// Set several keys, each (key, value), in place: keys that only make sense together (mDBC
-    /// walls and the layers they need) pass in either order (`Case::set_keys`).
+    /// Set keys (dotted paths, list items by index) to Python values, in place, each item
+    /// (key, value): keys that only make sense together (mDBC walls and the layers they need)
+    /// pass in either order (`Case::set_keys`).
     fn set_many(&mut self, items: Vec<(String, Bound<'_, PyAny>)>) -> PyResult<()> {
         let settings = items.iter().map(|(k, v)| Ok((k.clone(), to_toml(v)?))).collect::<PyResult<Vec<_>>>()?;
         self.inner.set_keys(&settings, "Python").map_err(case_err)
