@@ -40,12 +40,14 @@ impl GridShape {
     /// Cell coordinates of a point, clamped to the grid.
     #[inline]
     pub fn coords_of(&self, p: [f64; 3]) -> [u32; 3] {
+        // ⌊(p − origin)/cell⌋: above 0 the conversion's truncation is the floor (inline, where
+        // `f64::floor` is a libm call on the baseline target); at or below 0, and NaN, give 0.
         let c = |a: usize| {
-            let v = ((p[a] - self.origin[a]) / self.cell_size).floor();
-            if v <= 0.0 {
-                0
-            } else {
+            let v = (p[a] - self.origin[a]) / self.cell_size;
+            if v > 0.0 {
                 (v as u32).min(self.dims[a] - 1)
+            } else {
+                0
             }
         };
         [c(0), if self.dims[1] == 1 { 0 } else { c(1) }, c(2)]
@@ -163,9 +165,13 @@ impl CellGrid {
         }
         self.cell_start[bins + 1] = acc;
         self.perm.resize(n, 0);
+        self.cell.resize(n, 0);
         for (i, &k) in self.keys.iter().enumerate() {
             let slot = &mut self.counts[k as usize];
             self.perm[*slot as usize] = i as u32;
+            // The cell of the new index (the removal bin's particles get `ncells`, and are
+            // dropped by `finish`).
+            self.cell[*slot as usize] = k >> 1;
             *slot += 1;
         }
         (&self.perm, self.cell_start[bins] as usize)
@@ -184,26 +190,34 @@ impl CellGrid {
     }
 
     /// After the particle arrays were reordered by [`CellGrid::sort`]'s permutation and the
-    /// removal bin dropped: record each particle's cell and its cell-relative position.
+    /// removal bin dropped: drop the removed particles' cells (each kept particle's cell was
+    /// recorded by the sort) and record each particle's cell-relative position.
     pub fn finish(&mut self, pos: &Soa3<f64>) {
+        const TASK: usize = 4096;
         let n = pos.len();
         let ncells = self.cell_count();
         self.cell_start[2 * ncells + 1] = self.cell_start[2 * ncells];
-        self.cell.resize(n, 0);
+        self.cell.truncate(n);
+        debug_assert_eq!(self.cell.len(), n, "finish follows the sort of these particles");
         self.posc.resize(n, [0.0; 3]);
-        for c in 0..ncells {
-            let r = self.cell_range(c);
-            self.cell[r].iter_mut().for_each(|v| *v = c as u32);
-        }
         self.mark_fluid_near();
         let shape = self.shape;
         let cells = &self.cell;
         let (px, py, pz) = self.posc.split_mut();
-        px.par_iter_mut().zip(py.par_iter_mut()).zip(pz.par_iter_mut()).enumerate().with_min_len(4096).for_each(|(i, ((x, y), z))| {
-            let o = shape.corner(shape.coords(cells[i]));
-            *x = (pos.x[i] - o[0]) as f32;
-            *y = (pos.y[i] - o[1]) as f32;
-            *z = (pos.z[i] - o[2]) as f32;
+        px.par_chunks_mut(TASK).zip(py.par_chunks_mut(TASK)).zip(pz.par_chunks_mut(TASK)).enumerate().for_each(|(t, ((x, y), z))| {
+            // Sorted by cell, a task meets each cell's particles in one run: its corner is
+            // computed once per run.
+            let (mut last, mut o) = (u32::MAX, [0.0; 3]);
+            for j in 0..x.len() {
+                let i = t * TASK + j;
+                if cells[i] != last {
+                    last = cells[i];
+                    o = shape.corner(shape.coords(last));
+                }
+                x[j] = (pos.x[i] - o[0]) as f32;
+                y[j] = (pos.y[i] - o[1]) as f32;
+                z[j] = (pos.z[i] - o[2]) as f32;
+            }
         });
     }
 
@@ -223,13 +237,17 @@ impl CellGrid {
         for (c, t) in tmp.iter_mut().enumerate() {
             *t = (self.cell_start[2 * c + 1] > self.cell_start[2 * c]) as u8;
         }
-        // Along one axis (stride `step`, `len` cells along it): out[c] = 1 where inp is 1 within r cells.
+        // Along one axis (stride `step`, `len` cells along it): out[c] = 1 where inp is 1 within
+        // r cells. Cell c = outer·step·len + i·step + inner, i its place along the axis.
         let dilate = |inp: &[u8], out: &mut [u8], step: usize, len: usize| {
-            for (c, o) in out.iter_mut().enumerate() {
-                let i = (c / step) % len;
-                let (lo, hi) = (i.saturating_sub(r), (i + r).min(len - 1));
-                let base = c - i * step;
-                *o = (lo..=hi).any(|j| inp[base + j * step] != 0) as u8;
+            for outer in 0..out.len() / (step * len) {
+                for i in 0..len {
+                    let (lo, hi) = (i.saturating_sub(r), (i + r).min(len - 1));
+                    for inner in 0..step {
+                        let base = outer * step * len + inner;
+                        out[base + i * step] = (lo..=hi).any(|j| inp[base + j * step] != 0) as u8;
+                    }
+                }
             }
         };
         dilate(tmp, near, 1, nx);

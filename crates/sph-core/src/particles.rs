@@ -106,9 +106,9 @@ pub(crate) struct PermuteScratch {
 /// `v ← v[perm]`, through `scratch` (which receives the old buffer).
 pub(crate) fn gather<T: Copy + Default + Send + Sync>(v: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {
     scratch.clear();
-    scratch.resize(perm.len(), T::default());
     let src = &v[..];
-    scratch.par_iter_mut().with_min_len(4096).zip(perm.par_iter()).for_each(|(d, &i)| *d = src[i as usize]);
+    // Written in place into the scratch's capacity (no zeroing first, no allocation once warm).
+    scratch.par_extend(perm.par_iter().with_min_len(4096).map(|&i| src[i as usize]));
     std::mem::swap(v, scratch);
 }
 

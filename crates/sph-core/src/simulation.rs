@@ -460,7 +460,20 @@ impl Simulation {
     }
 
     /// Advance one time step.
+    ///
+    /// Called from a thread outside the rayon pool (a program's main thread), the step runs on one
+    /// of the pool's workers. Otherwise each of its parallel loops (some twenty a step) would hand
+    /// its work to the pool and sleep until it is done, two thread switches a loop: with one
+    /// thread that was 17 % of the anchor run's wall time (BENCHMARKS.md, "Steps on a worker").
+    /// The results are the same bits either way.
     pub fn step(&mut self) -> Result<DtReport, SimError> {
+        if rayon::current_thread_index().is_none() {
+            return rayon::scope(|_| self.advance());
+        }
+        self.advance()
+    }
+
+    fn advance(&mut self) -> Result<DtReport, SimError> {
         if self.bodies.is_none() && self.objects.iter().any(|o| o.kind == ParticleKind::Floating) {
             return Err(SimError::Setup("the case has floating bodies but no body dynamics was set".into()));
         }
