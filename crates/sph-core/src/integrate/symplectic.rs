@@ -35,6 +35,10 @@ impl SymplecticState {
 
 const MIN_LEN: usize = 4096;
 
+/// Particles per task of the fused update loops (each task updates every field of its
+/// particles, so that an update is one parallel loop, not one per field).
+const TASK: usize = 4096;
+
 /// The predictor over dt/2 from the rates at n. Writes the watchdog flags into `flags`.
 pub fn predictor(c: &UpdateConstants, lim: &Limits, p: &mut Particles, r: &Rates, st: &mut SymplecticState, dt: f64, codes: &[f32], flags: &mut [u8]) {
     st.pos_pre.copy_from(&p.pos);
@@ -42,26 +46,28 @@ pub fn predictor(c: &UpdateConstants, lim: &Limits, p: &mut Particles, r: &Rates
     st.rho_pre.clear();
     st.rho_pre.extend_from_slice(&p.rho);
     let half = 0.5 * dt;
-    let kind = &p.kind;
-    let comps = [
-        (&mut p.pos.x, &mut p.vel.x, &r.ace.x, c.gravity[0]),
-        (&mut p.pos.y, &mut p.vel.y, &r.ace.y, c.gravity[1]),
-        (&mut p.pos.z, &mut p.vel.z, &r.ace.z, c.gravity[2]),
-    ];
-    for (x, v, a, g) in comps {
-        x.par_iter_mut().zip(v.par_iter_mut()).enumerate().with_min_len(MIN_LEN).for_each(|(i, (x, v))| {
-            if is_fluid(kind[i]) {
-                *x += half * *v as f64;
-                *v += half as f32 * (a[i] + g);
-            }
-        });
-    }
     let hf = half as f32;
-    p.rho.par_iter_mut().enumerate().with_min_len(MIN_LEN).for_each(|(i, rho)| {
-        let new = *rho + hf * r.arc[i];
-        *rho = update_density(kind[i], codes[i], *rho, new, c.rho0);
+    let (kind, g, x0) = (&p.kind, c.gravity, &st.pos_pre);
+    let (x, y, z) = p.pos.split_mut();
+    let (vx, vy, vz) = p.vel.split_mut();
+    let chunks =
+        (x.par_chunks_mut(TASK), y.par_chunks_mut(TASK), z.par_chunks_mut(TASK), vx.par_chunks_mut(TASK), vy.par_chunks_mut(TASK), vz.par_chunks_mut(TASK));
+    (chunks, p.rho.par_chunks_mut(TASK), flags.par_chunks_mut(TASK)).into_par_iter().enumerate().for_each(|(t, ((x, y, z, vx, vy, vz), rho, flag))| {
+        for j in 0..x.len() {
+            let i = t * TASK + j;
+            if is_fluid(kind[i]) {
+                x[j] += half * vx[j] as f64;
+                vx[j] += hf * (r.ace.x[i] + g[0]);
+                y[j] += half * vy[j] as f64;
+                vy[j] += hf * (r.ace.y[i] + g[1]);
+                z[j] += half * vz[j] as f64;
+                vz[j] += hf * (r.ace.z[i] + g[2]);
+            }
+            let new = rho[j] + hf * r.arc[i];
+            rho[j] = update_density(kind[i], codes[i], rho[j], new, c.rho0);
+            flag[j] = flag_of(lim, kind[i], [x[j], y[j], z[j]], [vx[j], vy[j], vz[j]], rho[j], x0.get(i), codes[i]);
+        }
     });
-    check(lim, p, &st.pos_pre, codes, flags);
 }
 
 /// The corrector over dt from the rates at n+½. Along the axes `nopen` corrects (the mDBC v2
@@ -78,51 +84,58 @@ pub fn corrector(
     nopen: Option<&NoPenetration>,
     flags: &mut [u8],
 ) {
-    let kind = &p.kind;
     let dtf = dt as f32;
-    p.rho.par_iter_mut().enumerate().with_min_len(MIN_LEN).for_each(|(i, rho)| {
-        let eps = -(r.arc[i] / *rho) * dtf;
-        let new = st.rho_pre[i] * (2.0 - eps) / (2.0 + eps);
-        *rho = update_density(kind[i], codes[i], *rho, new, c.rho0);
-    });
-    let comps = [
-        (&mut p.pos.x, &mut p.vel.x, &r.ace.x, &st.pos_pre.x, &st.vel_pre.x, c.gravity[0]),
-        (&mut p.pos.y, &mut p.vel.y, &r.ace.y, &st.pos_pre.y, &st.vel_pre.y, c.gravity[1]),
-        (&mut p.pos.z, &mut p.vel.z, &r.ace.z, &st.pos_pre.z, &st.vel_pre.z, c.gravity[2]),
-    ];
-    for (axis, (x, v, a, x0, v0, g)) in comps.into_iter().enumerate() {
-        let shift = nopen.map(|np| (&np.axes, [&np.dv.x, &np.dv.y, &np.dv.z][axis]));
-        x.par_iter_mut().zip(v.par_iter_mut()).enumerate().with_min_len(MIN_LEN).for_each(|(i, (x, v))| {
+    let (kind, g) = (&p.kind, c.gravity);
+    let (x0, v0) = (&st.pos_pre, &st.vel_pre);
+    let ace = [&r.ace.x, &r.ace.y, &r.ace.z];
+    let (x, y, z) = p.pos.split_mut();
+    let (vx, vy, vz) = p.vel.split_mut();
+    let chunks =
+        (x.par_chunks_mut(TASK), y.par_chunks_mut(TASK), z.par_chunks_mut(TASK), vx.par_chunks_mut(TASK), vy.par_chunks_mut(TASK), vz.par_chunks_mut(TASK));
+    (chunks, p.rho.par_chunks_mut(TASK), flags.par_chunks_mut(TASK)).into_par_iter().enumerate().for_each(|(t, ((x, y, z, vx, vy, vz), rho, flag))| {
+        for j in 0..x.len() {
+            let i = t * TASK + j;
+            let eps = -(r.arc[i] / rho[j]) * dtf;
+            let new = st.rho_pre[i] * (2.0 - eps) / (2.0 + eps);
+            rho[j] = update_density(kind[i], codes[i], rho[j], new, c.rho0);
             if is_fluid(kind[i]) {
-                match shift {
-                    Some((axes, dv)) if axes[i] & (1 << axis) != 0 => {
-                        let vn = v0[i] + dv[i];
-                        *x = x0[i] + dt * vn as f64;
-                        *v = vn;
-                    }
-                    _ => {
-                        let vn = v0[i] + dtf * (a[i] + g);
-                        *x = x0[i] + dt * 0.5 * (v0[i] as f64 + vn as f64);
-                        *v = vn;
+                let (xs, vs) = ([&mut x[j], &mut y[j], &mut z[j]], [&mut vx[j], &mut vy[j], &mut vz[j]]);
+                let (x0i, v0i) = (x0.get(i), v0.get(i));
+                for (axis, (x, v)) in xs.into_iter().zip(vs).enumerate() {
+                    match nopen {
+                        Some(np) if np.axes[i] & (1 << axis) != 0 => {
+                            let vn = v0i[axis] + [&np.dv.x, &np.dv.y, &np.dv.z][axis][i];
+                            *x = x0i[axis] + dt * vn as f64;
+                            *v = vn;
+                        }
+                        _ => {
+                            let vn = v0i[axis] + dtf * (ace[axis][i] + g[axis]);
+                            *x = x0i[axis] + dt * 0.5 * (v0i[axis] as f64 + vn as f64);
+                            *v = vn;
+                        }
                     }
                 }
             }
-        });
-    }
-    check(lim, p, &st.pos_pre, codes, flags);
+            flag[j] = flag_of(lim, kind[i], [x[j], y[j], z[j]], [vx[j], vy[j], vz[j]], rho[j], x0.get(i), codes[i]);
+        }
+    });
 }
 
 /// Watchdog flags of every particle after an update (displacement measured from `pos_ref`).
 pub(crate) fn check(lim: &Limits, p: &Particles, pos_ref: &Soa3<f64>, codes: &[f32], flags: &mut [u8]) {
     flags.par_iter_mut().enumerate().with_min_len(MIN_LEN).for_each(|(i, f)| {
-        *f = match p.kind[i] {
-            ParticleKind::Fluid => {
-                let x = p.pos.get(i);
-                let x0 = pos_ref.get(i);
-                let d2 = (x[0] - x0[0]).powi(2) + (x[1] - x0[1]).powi(2) + (x[2] - x0[2]).powi(2);
-                lim.check_fluid(x, p.vel.get(i), p.rho[i], d2)
-            }
-            ParticleKind::Boundary | ParticleKind::Floating => lim.check_boundary(p.rho[i], codes[i]),
-        };
+        *f = flag_of(lim, p.kind[i], p.pos.get(i), p.vel.get(i), p.rho[i], pos_ref.get(i), codes[i]);
     });
+}
+
+/// One particle's watchdog flag after an update (displacement measured from `x0`).
+#[inline(always)]
+fn flag_of(lim: &Limits, kind: ParticleKind, x: [f64; 3], v: [f32; 3], rho: f32, x0: [f64; 3], code: f32) -> u8 {
+    match kind {
+        ParticleKind::Fluid => {
+            let d2 = (x[0] - x0[0]).powi(2) + (x[1] - x0[1]).powi(2) + (x[2] - x0[2]).powi(2);
+            lim.check_fluid(x, v, rho, d2)
+        }
+        ParticleKind::Boundary | ParticleKind::Floating => lim.check_boundary(rho, code),
+    }
 }
