@@ -47,6 +47,8 @@ pub fn predictor(c: &UpdateConstants, lim: &Limits, p: &mut Particles, r: &Rates
     st.rho_pre.extend_from_slice(&p.rho);
     let half = 0.5 * dt;
     let hf = half as f32;
+    // The zipped chunks stop at the shortest array: every array must hold every particle.
+    assert_eq!(flags.len(), p.len(), "one watchdog flag per particle");
     let (kind, g, x0) = (&p.kind, c.gravity, &st.pos_pre);
     let (x, y, z) = p.pos.split_mut();
     let (vx, vy, vz) = p.vel.split_mut();
@@ -85,6 +87,7 @@ pub fn corrector(
     flags: &mut [u8],
 ) {
     let dtf = dt as f32;
+    assert_eq!(flags.len(), p.len(), "one watchdog flag per particle");
     let (kind, g) = (&p.kind, c.gravity);
     let (x0, v0) = (&st.pos_pre, &st.vel_pre);
     let ace = [&r.ace.x, &r.ace.y, &r.ace.z];
