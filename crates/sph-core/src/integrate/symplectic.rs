@@ -35,8 +35,7 @@ impl SymplecticState {
 
 const MIN_LEN: usize = 4096;
 
-/// Particles per task of the fused update loops (each task updates every field of its
-/// particles, so that an update is one parallel loop, not one per field).
+/// Particles per task of [`update_each`].
 const TASK: usize = 4096;
 
 /// The predictor over dt/2 from the rates at n. Writes the watchdog flags into `flags`.
@@ -47,28 +46,16 @@ pub fn predictor(c: &UpdateConstants, lim: &Limits, p: &mut Particles, r: &Rates
     st.rho_pre.extend_from_slice(&p.rho);
     let half = 0.5 * dt;
     let hf = half as f32;
-    // The zipped chunks stop at the shortest array: every array must hold every particle.
-    assert_eq!(flags.len(), p.len(), "one watchdog flag per particle");
-    let (kind, g, x0) = (&p.kind, c.gravity, &st.pos_pre);
-    let (x, y, z) = p.pos.split_mut();
-    let (vx, vy, vz) = p.vel.split_mut();
-    let chunks =
-        (x.par_chunks_mut(TASK), y.par_chunks_mut(TASK), z.par_chunks_mut(TASK), vx.par_chunks_mut(TASK), vy.par_chunks_mut(TASK), vz.par_chunks_mut(TASK));
-    (chunks, p.rho.par_chunks_mut(TASK), flags.par_chunks_mut(TASK)).into_par_iter().enumerate().for_each(|(t, ((x, y, z, vx, vy, vz), rho, flag))| {
-        for j in 0..x.len() {
-            let i = t * TASK + j;
-            if is_fluid(kind[i]) {
-                x[j] += half * vx[j] as f64;
-                vx[j] += hf * (r.ace.x[i] + g[0]);
-                y[j] += half * vy[j] as f64;
-                vy[j] += hf * (r.ace.y[i] + g[1]);
-                z[j] += half * vz[j] as f64;
-                vz[j] += hf * (r.ace.z[i] + g[2]);
+    let (g, ace) = (c.gravity, [&r.ace.x, &r.ace.y, &r.ace.z]);
+    update_each(lim, p, &st.pos_pre, codes, flags, |i, kind, x, v, rho| {
+        if is_fluid(kind) {
+            for a in 0..3 {
+                x[a] += half * v[a] as f64;
+                v[a] += hf * (ace[a][i] + g[a]);
             }
-            let new = rho[j] + hf * r.arc[i];
-            rho[j] = update_density(kind[i], codes[i], rho[j], new, c.rho0);
-            flag[j] = flag_of(lim, kind[i], [x[j], y[j], z[j]], [vx[j], vy[j], vz[j]], rho[j], x0.get(i), codes[i]);
         }
+        let new = *rho + hf * r.arc[i];
+        *rho = update_density(kind, codes[i], *rho, new, c.rho0);
     });
 }
 
@@ -87,10 +74,46 @@ pub fn corrector(
     flags: &mut [u8],
 ) {
     let dtf = dt as f32;
-    assert_eq!(flags.len(), p.len(), "one watchdog flag per particle");
-    let (kind, g) = (&p.kind, c.gravity);
+    let (g, ace) = (c.gravity, [&r.ace.x, &r.ace.y, &r.ace.z]);
     let (x0, v0) = (&st.pos_pre, &st.vel_pre);
-    let ace = [&r.ace.x, &r.ace.y, &r.ace.z];
+    update_each(lim, p, x0, codes, flags, |i, kind, x, v, rho| {
+        let eps = -(r.arc[i] / *rho) * dtf;
+        let new = st.rho_pre[i] * (2.0 - eps) / (2.0 + eps);
+        *rho = update_density(kind, codes[i], *rho, new, c.rho0);
+        if is_fluid(kind) {
+            let (x0i, v0i) = (x0.get(i), v0.get(i));
+            for a in 0..3 {
+                match nopen {
+                    Some(np) if np.axes[i] & (1 << a) != 0 => {
+                        let vn = v0i[a] + [&np.dv.x, &np.dv.y, &np.dv.z][a][i];
+                        x[a] = x0i[a] + dt * vn as f64;
+                        v[a] = vn;
+                    }
+                    _ => {
+                        let vn = v0i[a] + dtf * (ace[a][i] + g[a]);
+                        x[a] = x0i[a] + dt * 0.5 * (v0i[a] as f64 + vn as f64);
+                        v[a] = vn;
+                    }
+                }
+            }
+        }
+    });
+}
+
+/// One parallel loop over the particles (tasks of [`TASK`]): `f(i, kind, x, v, ρ)` updates
+/// particle i's position (m), velocity (m/s) and density (kg/m³) in place, then its watchdog flag
+/// is set (displacement measured from `x0`). One loop for every field, instead of one per field.
+fn update_each(
+    lim: &Limits,
+    p: &mut Particles,
+    x0: &Soa3<f64>,
+    codes: &[f32],
+    flags: &mut [u8],
+    f: impl Fn(usize, ParticleKind, &mut [f64; 3], &mut [f32; 3], &mut f32) + Sync + Send,
+) {
+    // The zipped chunks stop at the shortest array: every array must hold every particle.
+    assert_eq!(flags.len(), p.len(), "one watchdog flag per particle");
+    let kind = &p.kind;
     let (x, y, z) = p.pos.split_mut();
     let (vx, vy, vz) = p.vel.split_mut();
     let chunks =
@@ -98,28 +121,11 @@ pub fn corrector(
     (chunks, p.rho.par_chunks_mut(TASK), flags.par_chunks_mut(TASK)).into_par_iter().enumerate().for_each(|(t, ((x, y, z, vx, vy, vz), rho, flag))| {
         for j in 0..x.len() {
             let i = t * TASK + j;
-            let eps = -(r.arc[i] / rho[j]) * dtf;
-            let new = st.rho_pre[i] * (2.0 - eps) / (2.0 + eps);
-            rho[j] = update_density(kind[i], codes[i], rho[j], new, c.rho0);
-            if is_fluid(kind[i]) {
-                let (xs, vs) = ([&mut x[j], &mut y[j], &mut z[j]], [&mut vx[j], &mut vy[j], &mut vz[j]]);
-                let (x0i, v0i) = (x0.get(i), v0.get(i));
-                for (axis, (x, v)) in xs.into_iter().zip(vs).enumerate() {
-                    match nopen {
-                        Some(np) if np.axes[i] & (1 << axis) != 0 => {
-                            let vn = v0i[axis] + [&np.dv.x, &np.dv.y, &np.dv.z][axis][i];
-                            *x = x0i[axis] + dt * vn as f64;
-                            *v = vn;
-                        }
-                        _ => {
-                            let vn = v0i[axis] + dtf * (ace[axis][i] + g[axis]);
-                            *x = x0i[axis] + dt * 0.5 * (v0i[axis] as f64 + vn as f64);
-                            *v = vn;
-                        }
-                    }
-                }
-            }
-            flag[j] = flag_of(lim, kind[i], [x[j], y[j], z[j]], [vx[j], vy[j], vz[j]], rho[j], x0.get(i), codes[i]);
+            let (mut xi, mut vi) = ([x[j], y[j], z[j]], [vx[j], vy[j], vz[j]]);
+            f(i, kind[i], &mut xi, &mut vi, &mut rho[j]);
+            [x[j], y[j], z[j]] = xi;
+            [vx[j], vy[j], vz[j]] = vi;
+            flag[j] = flag_of(lim, kind[i], xi, vi, rho[j], x0.get(i), codes[i]);
         }
     });
 }
