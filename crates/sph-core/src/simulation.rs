@@ -462,7 +462,7 @@ impl Simulation {
     /// Advance one time step.
     ///
     /// Called from a thread outside the rayon pool (a program's main thread), the step runs on one
-    /// of the pool's workers. Otherwise each of its parallel loops (about thirty a step) would
+    /// of the pool's workers. Otherwise each of its parallel loops (about forty a step) would
     /// hand its work to the pool and sleep until it is done, two thread switches a loop: on one
     /// thread that cost the anchor run about a fifth of its wall time (BENCHMARKS.md, "The step
     /// on a pool worker"). The results are the same bits either way.
