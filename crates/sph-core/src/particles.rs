@@ -104,7 +104,7 @@ pub(crate) struct PermuteScratch {
 }
 
 /// `v ← v[perm]`, through `scratch` (which receives the old buffer).
-pub(crate) fn gather<T: Copy + Default + Send + Sync>(v: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {
+pub(crate) fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {
     scratch.clear();
     let src = &v[..];
     // Written in place into the scratch's capacity (no zeroing first, no allocation once warm).
@@ -112,7 +112,7 @@ pub(crate) fn gather<T: Copy + Default + Send + Sync>(v: &mut Vec<T>, perm: &[u3
     std::mem::swap(v, scratch);
 }
 
-pub(crate) fn gather_soa3<T: Copy + Default + Send + Sync>(v: &mut Soa3<T>, perm: &[u32], scratch: &mut Vec<T>) {
+pub(crate) fn gather_soa3<T: Copy + Send + Sync>(v: &mut Soa3<T>, perm: &[u32], scratch: &mut Vec<T>) {
     gather(&mut v.x, perm, scratch);
     gather(&mut v.y, perm, scratch);
     gather(&mut v.z, perm, scratch);

@@ -76,6 +76,7 @@ pub fn corrector(
     let dtf = dt as f32;
     let (g, ace) = (c.gravity, [&r.ace.x, &r.ace.y, &r.ace.z]);
     let (x0, v0) = (&st.pos_pre, &st.vel_pre);
+    let shift = nopen.map(|np| (&np.axes, [&np.dv.x, &np.dv.y, &np.dv.z]));
     update_each(lim, p, x0, codes, flags, |i, kind, x, v, rho| {
         let eps = -(r.arc[i] / *rho) * dtf;
         let new = st.rho_pre[i] * (2.0 - eps) / (2.0 + eps);
@@ -83,9 +84,9 @@ pub fn corrector(
         if is_fluid(kind) {
             let (x0i, v0i) = (x0.get(i), v0.get(i));
             for a in 0..3 {
-                match nopen {
-                    Some(np) if np.axes[i] & (1 << a) != 0 => {
-                        let vn = v0i[a] + [&np.dv.x, &np.dv.y, &np.dv.z][a][i];
+                match shift {
+                    Some((axes, dv)) if axes[i] & (1 << a) != 0 => {
+                        let vn = v0i[a] + dv[a][i];
                         x[a] = x0i[a] + dt * vn as f64;
                         v[a] = vn;
                     }
