@@ -33,3 +33,18 @@ fn tait_is_stiff_and_monotone() {
     let dpdr = (t.pressure(1000.1) - t.pressure(999.9)) as f64 / 0.2;
     assert!((dpdr / 900.0 - 1.0).abs() < 1e-2, "dP/dρ = {dpdr}");
 }
+
+#[test]
+fn tait_integer_power_matches_the_library_power_bit_for_bit() {
+    // The inline power must give f32::powi's bits (the runtime library's, with the exponent
+    // hidden from the compiler), so that results did not change when it replaced the call.
+    for g in [1, 2, 3, 4, 5, 6, 7, 8, 9, 12, -1, -3] {
+        let t = Tait::new(1000.0, 30.0, g as f64);
+        for i in 0..20_000 {
+            let rho = 600.0 + 0.0371 * i as f32;
+            let ratio = rho * (1.0 / 1000.0f64) as f32;
+            let want = t.b * (ratio.powi(std::hint::black_box(g)) - 1.0);
+            assert_eq!(t.pressure(rho).to_bits(), want.to_bits(), "γ = {g}, ρ = {rho}");
+        }
+    }
+}

@@ -25,7 +25,7 @@ impl Tait {
     pub fn pressure(&self, rho: f32) -> f32 {
         let ratio = rho * self.inv_rho0;
         let pow = match self.gamma_int {
-            Some(g) => ratio.powi(g),
+            Some(g) => powi(ratio, g),
             None => ratio.powf(self.gamma),
         };
         self.b * (pow - 1.0)
@@ -34,5 +34,29 @@ impl Tait {
     /// Density, kg/m³, from pressure, Pa (the inverse of [`Tait::pressure`]).
     pub fn density(&self, p: f64) -> f64 {
         self.rho0 as f64 * (1.0 + p / self.b as f64).powf(1.0 / self.gamma as f64)
+    }
+}
+
+/// `x^n` by binary powering, inline: the products of the runtime library's `powi`
+/// (`__powisf2`), in its order (x·x², then ·x⁴ for n = 7), where `f32::powi` with an exponent
+/// known only at run time is a call per particle.
+#[inline(always)]
+fn powi(mut x: f32, n: i32) -> f32 {
+    let mut k = n.unsigned_abs();
+    let mut y = 1.0;
+    loop {
+        if k & 1 != 0 {
+            y *= x;
+        }
+        k >>= 1;
+        if k == 0 {
+            break;
+        }
+        x *= x;
+    }
+    if n < 0 {
+        1.0 / y
+    } else {
+        y
     }
 }
