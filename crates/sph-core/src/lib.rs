@@ -24,6 +24,7 @@ pub mod neighbours;
 mod pair_buffer;
 pub mod params;
 pub mod particles;
+pub mod reorder;
 pub mod simd;
 mod simulation;
 pub mod soa;

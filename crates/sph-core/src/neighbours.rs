@@ -15,6 +15,7 @@
 
 use crate::params::Dim;
 use crate::particles::ParticleKind;
+use crate::reorder::{MovedRuns, Reorder};
 use crate::soa::Soa3;
 use rayon::prelude::*;
 use std::ops::Range;
@@ -40,17 +41,11 @@ impl GridShape {
     /// Cell coordinates of a point, clamped to the grid.
     #[inline]
     pub fn coords_of(&self, p: [f64; 3]) -> [u32; 3] {
-        // ⌊(p − origin)/cell⌋: above 0 the conversion's truncation is the floor (inline, where
-        // `f64::floor` is a libm call on the baseline target); at or below 0, and NaN, give 0.
-        let c = |a: usize| {
-            let v = (p[a] - self.origin[a]) / self.cell_size;
-            if v > 0.0 {
-                (v as u32).min(self.dims[a] - 1)
-            } else {
-                0
-            }
-        };
-        [c(0), if self.dims[1] == 1 { 0 } else { c(1) }, c(2)]
+        // ⌊(p − origin)/cell⌋: the conversion truncates, which above 0 is the floor, and
+        // saturates, so that at or below 0, and NaN, give 0 (inline and branch-free, where
+        // `f64::floor` is a libm call on the baseline target). y is 0 in 2D, where dims[1] = 1.
+        let c = |a: usize| (((p[a] - self.origin[a]) / self.cell_size) as u32).min(self.dims[a] - 1);
+        [c(0), c(1), c(2)]
     }
 
     #[inline]
@@ -99,6 +94,8 @@ pub struct CellGrid {
     perm: Vec<u32>,
     keys: Vec<u32>,
     counts: Vec<u32>,
+    /// The stretches the last sort moved (see `reorder.rs`).
+    moved: MovedRuns,
 }
 
 impl CellGrid {
@@ -126,6 +123,7 @@ impl CellGrid {
             perm: Vec::new(),
             keys: Vec::new(),
             counts: vec![0; 2 * ncells + 1],
+            moved: MovedRuns::default(),
         }
     }
 
@@ -139,23 +137,39 @@ impl CellGrid {
             + 4 * (self.posc.x.capacity() + self.posc.y.capacity() + self.posc.z.capacity())
             + self.fluid_near.capacity()
             + self.near_tmp.capacity()
+            + self.moved.memory_bytes()
     }
 
     /// Counting sort by cell, fluid before boundary within each cell. Particle `i` with
     /// `remove[i] != 0` goes to the removal bin after the last cell. Returns the permutation —
     /// new index `k` holds old index `perm[k]` — and the number of particles kept: `perm[kept..]`
-    /// is the removal bin. Stable, so the order is deterministic.
+    /// is the removal bin. Stable, so the order is deterministic. [`CellGrid::reorder`] gives the
+    /// same reordering for the particle arrays.
     pub fn sort(&mut self, pos: &Soa3<f64>, kind: &[ParticleKind], remove: &[u8]) -> (&[u32], usize) {
         let n = pos.len();
         let bins = 2 * self.cell_count();
         let shape = self.shape;
         self.keys.resize(n, 0);
-        self.keys.par_iter_mut().enumerate().with_min_len(4096).for_each(|(i, k)| {
-            *k = if remove[i] != 0 { bins as u32 } else { 2 * shape.index(shape.coords_of(pos.get(i))) + (kind[i] != ParticleKind::Fluid) as u32 };
+        const TASK: usize = 4096;
+        self.keys.par_chunks_mut(TASK).enumerate().for_each(|(t, keys)| {
+            let r = t * TASK..t * TASK + keys.len();
+            let (x, y, z, kind, remove) = (&pos.x[r.clone()], &pos.y[r.clone()], &pos.z[r.clone()], &kind[r.clone()], &remove[r]);
+            for j in 0..keys.len() {
+                let cell = shape.index(shape.coords_of([x[j], y[j], z[j]]));
+                keys[j] = if remove[j] != 0 { bins as u32 } else { 2 * cell + (kind[j] != ParticleKind::Fluid) as u32 };
+            }
         });
         self.counts.iter_mut().for_each(|c| *c = 0);
-        for &k in &self.keys {
-            self.counts[k as usize] += 1;
+        // Sorted at the last rebuild, the keys come in runs (a cell's particles that stayed in
+        // it): each run is counted, and later placed, as one, where a particle at a time would
+        // wait on the store of the last increment of the same bin.
+        let keys = &self.keys;
+        let run_end = |i: usize| i + keys[i..].iter().position(|&k| k != keys[i]).unwrap_or(n - i);
+        let mut i = 0;
+        while i < n {
+            let j = run_end(i);
+            self.counts[keys[i] as usize] += (j - i) as u32;
+            i = j;
         }
         let mut acc = 0u32;
         for c in 0..=bins {
@@ -166,15 +180,32 @@ impl CellGrid {
         self.cell_start[bins + 1] = acc;
         self.perm.resize(n, 0);
         self.cell.resize(n, 0);
-        for (i, &k) in self.keys.iter().enumerate() {
-            let slot = &mut self.counts[k as usize];
-            self.perm[*slot as usize] = i as u32;
-            // The cell of the new index (the removal bin's particles get `ncells`, and are
+        let kept = self.cell_start[bins] as usize;
+        self.moved.start(n);
+        let mut i = 0;
+        while i < n {
+            let (j, k) = (run_end(i), keys[i]);
+            let at = self.counts[k as usize] as usize;
+            let len = j - i;
+            for (t, p) in self.perm[at..at + len].iter_mut().enumerate() {
+                *p = (i + t) as u32;
+            }
+            // The cell of the new indices (the removal bin's particles get `ncells`, and are
             // dropped by `finish`).
-            self.cell[*slot as usize] = k >> 1;
-            *slot += 1;
+            self.cell[at..at + len].fill(k >> 1);
+            if at < kept {
+                self.moved.record(at, i, len);
+            }
+            self.counts[k as usize] += len as u32;
+            i = j;
         }
-        (&self.perm, self.cell_start[bins] as usize)
+        (&self.perm, kept)
+    }
+
+    /// The last sort's reordering of the kept particles, for every per-particle array.
+    pub fn reorder(&self) -> Reorder<'_> {
+        let kept = self.cell_start[2 * self.cell_count()] as usize;
+        Reorder { perm: &self.perm[..kept], moved: self.moved.get() }
     }
 
     /// Particles in the removal bin (sorted indices) after [`CellGrid::sort`].
@@ -238,15 +269,17 @@ impl CellGrid {
             *t = (self.cell_start[2 * c + 1] > self.cell_start[2 * c]) as u8;
         }
         // Along one axis (stride `step`, `len` cells along it): out[c] = 1 where inp is 1 within
-        // r cells. Cell c = outer·step·len + i·step + inner, i its place along the axis.
+        // r cells. Cell c = outer·step·len + i·step + inner, i its place along the axis: in each
+        // block of step·len cells, moving d cells along the axis is a shift by d·step, so the
+        // dilation is a copy and 2r shifted ORs of contiguous slices (vectorised), for every axis.
         let dilate = |inp: &[u8], out: &mut [u8], step: usize, len: usize| {
-            for outer in 0..out.len() / (step * len) {
-                for i in 0..len {
-                    let (lo, hi) = (i.saturating_sub(r), (i + r).min(len - 1));
-                    for inner in 0..step {
-                        let base = outer * step * len + inner;
-                        out[base + i * step] = (lo..=hi).any(|j| inp[base + j * step] != 0) as u8;
-                    }
+            for (src, dst) in inp.chunks_exact(step * len).zip(out.chunks_exact_mut(step * len)) {
+                dst.copy_from_slice(src);
+                for d in 1..=r.min(len - 1) {
+                    let k = d * step;
+                    dst[k..].iter_mut().zip(&src[..src.len() - k]).for_each(|(o, &i)| *o |= i);
+                    let m = dst.len() - k;
+                    dst[..m].iter_mut().zip(&src[k..]).for_each(|(o, &i)| *o |= i);
                 }
             }
         };

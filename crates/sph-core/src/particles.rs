@@ -8,8 +8,8 @@
 //! 2h ≈ 0.02 m, resolved to ~2·10⁻⁹ m), and a pair's distance is that difference plus the exact
 //! offset between the two cells, so pair physics keeps the same precision anywhere in the domain.
 
+use crate::reorder::{PermuteScratch, Reorder};
 use crate::soa::Soa3;
-use rayon::prelude::*;
 
 /// What a particle is.
 #[repr(u8)]
@@ -81,39 +81,14 @@ impl Particles {
         self.kind.iter().filter(|&&k| k == kind).count()
     }
 
-    /// Reorder every array so that new index `i` holds old index `perm[i]`; `perm` may be shorter
-    /// than the arrays (the tail is dropped).
-    pub(crate) fn permute(&mut self, perm: &[u32], s: &mut PermuteScratch) {
-        gather(&mut self.id, perm, &mut s.u32s);
-        gather(&mut self.kind, perm, &mut s.kinds);
-        gather(&mut self.object, perm, &mut s.u16s);
-        gather_soa3(&mut self.pos, perm, &mut s.f64s);
-        gather_soa3(&mut self.vel, perm, &mut s.f32s);
-        gather(&mut self.rho, perm, &mut s.f32s);
+    /// Reorder every array by a rebuild's reordering (new index `i` holds old index `perm[i]`;
+    /// the tail after `perm.len()` is dropped).
+    pub(crate) fn permute(&mut self, r: &Reorder, s: &mut PermuteScratch) {
+        r.apply(&mut self.id, &mut s.u32s);
+        r.apply(&mut self.kind, &mut s.kinds);
+        r.apply(&mut self.object, &mut s.u16s);
+        r.apply_soa3(&mut self.pos, &mut s.f64s);
+        r.apply_soa3(&mut self.vel, &mut s.f32s);
+        r.apply(&mut self.rho, &mut s.f32s);
     }
-}
-
-/// Buffers reused by every reordering, so that sorting allocates nothing once warmed up.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct PermuteScratch {
-    pub f64s: Vec<f64>,
-    pub f32s: Vec<f32>,
-    pub u32s: Vec<u32>,
-    pub u16s: Vec<u16>,
-    pub kinds: Vec<ParticleKind>,
-}
-
-/// `v ← v[perm]`, through `scratch` (which receives the old buffer).
-pub(crate) fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {
-    scratch.clear();
-    let src = &v[..];
-    // Written in place into the scratch's capacity (no zeroing first, no allocation once warm).
-    scratch.par_extend(perm.par_iter().with_min_len(4096).map(|&i| src[i as usize]));
-    std::mem::swap(v, scratch);
-}
-
-pub(crate) fn gather_soa3<T: Copy + Send + Sync>(v: &mut Soa3<T>, perm: &[u32], scratch: &mut Vec<T>) {
-    gather(&mut v.x, perm, scratch);
-    gather(&mut v.y, perm, scratch);
-    gather(&mut v.z, perm, scratch);
 }

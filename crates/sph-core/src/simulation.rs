@@ -19,7 +19,8 @@ use crate::measure::forces::{self, ObjectForce};
 use crate::measure::gauges::MeasureContext;
 use crate::neighbours::CellGrid;
 use crate::params::{Integrator, Params};
-use crate::particles::{ParticleKind, Particles, PermuteScratch};
+use crate::particles::{ParticleKind, Particles};
+use crate::reorder::PermuteScratch;
 use crate::sps_stress;
 use crate::watchdog::{Limits, RemovalReason, RemovedParticle, BOUNDARY_DENSITY, NON_FINITE};
 use rayon::prelude::*;
@@ -615,13 +616,13 @@ impl Simulation {
                 reason,
             });
         }
-        let perm = &perm[..kept];
-        self.particles.permute(perm, &mut self.scratch);
+        let reorder = self.grid.reorder();
+        self.particles.permute(&reorder, &mut self.scratch);
         if with_stage_state {
-            self.symplectic.permute(perm, &mut self.scratch);
+            self.symplectic.permute(&reorder, &mut self.scratch);
         }
         if matches!(self.params.settings.integrator, Integrator::Verlet { .. }) {
-            self.verlet.permute(perm, &mut self.scratch);
+            self.verlet.permute(&reorder, &mut self.scratch);
         }
         self.grid.finish(&self.particles.pos);
         self.flags.clear();

@@ -219,3 +219,66 @@ fn cells_know_whether_fluid_is_near() {
     check_fluid_near(Dim::Three, 2.0);
     check_fluid_near(Dim::Two, 1.0);
 }
+
+/// The rebuild reorders the particle arrays by copying only the stretches the sort moved. Over
+/// sorts of particles that drift across cells, some removed, that must give every array exactly
+/// what the full gather `v[perm]` gives; the first sort, from a shuffled order, takes the gather.
+#[test]
+fn reordering_by_the_moved_stretches_equals_the_full_gather() {
+    let (h, n) = (0.013, 4000);
+    let cs = 2.0 * h;
+    let (min, max) = ([0.0; 3], [0.3, 0.2, 0.17]);
+    let mut rng = Rng(7);
+    let mut pos = Soa3::default();
+    let mut kinds = Vec::new();
+    for _ in 0..n {
+        pos.push([0, 1, 2].map(|a| min[a] + rng.next() * (max[a] - min[a])));
+        kinds.push(if rng.next() < 0.3 { ParticleKind::Boundary } else { ParticleKind::Fluid });
+    }
+    let mut ids: Vec<u32> = (0..n as u32).collect();
+    let mut grid = CellGrid::new(Dim::Three, min, max, cs, cs);
+    let mut scratch_u32 = Vec::new();
+    let mut scratch_f64 = Vec::new();
+    let mut scratch_kind = Vec::new();
+    let mut stretches_used = 0;
+    for round in 0..8 {
+        // Round 3 removes every 97th particle.
+        let remove: Vec<u8> = (0..ids.len()).map(|i| (round == 3 && i % 97 == 5) as u8).collect();
+        let (perm, kept) = grid.sort(&pos, &kinds, &remove);
+        let perm = perm[..kept].to_vec();
+        let want_ids: Vec<u32> = perm.iter().map(|&i| ids[i as usize]).collect();
+        let want_pos: Vec<[f64; 3]> = perm.iter().map(|&i| pos.get(i as usize)).collect();
+        let r = grid.reorder();
+        assert_eq!(r.perm, &perm[..]);
+        if round == 0 {
+            assert!(r.moved.is_none(), "the first sort, from a shuffled order, moves too many stretches");
+        }
+        if let Some(moved) = r.moved {
+            stretches_used += 1;
+            let mut covered = vec![false; kept];
+            for m in moved {
+                assert_ne!(m.dst, m.src);
+                for t in 0..m.len as usize {
+                    assert_eq!(perm[m.dst as usize + t], m.src + t as u32);
+                    covered[m.dst as usize + t] = true;
+                }
+            }
+            for k in 0..kept {
+                assert!(covered[k] || perm[k] == k as u32, "new index {k} holds {} and no stretch says so", perm[k]);
+            }
+        }
+        r.apply(&mut ids, &mut scratch_u32);
+        r.apply(&mut kinds, &mut scratch_kind);
+        r.apply_soa3(&mut pos, &mut scratch_f64);
+        assert_eq!(ids, want_ids, "round {round}");
+        assert_eq!((0..kept).map(|k| pos.get(k)).collect::<Vec<_>>(), want_pos, "round {round}");
+        grid.finish(&pos);
+        // Drift: every particle by up to a hundredth of a cell along each axis (about 1 % change
+        // cell), clamped to the box.
+        for i in 0..pos.len() {
+            let p = pos.get(i);
+            pos.set(i, [0, 1, 2].map(|a| (p[a] + (rng.next() - 0.5) * 0.02 * cs).clamp(min[a], max[a])));
+        }
+    }
+    assert_eq!(stretches_used, 7, "of 7 sorts after a drift");
+}

@@ -12,7 +12,8 @@
 use super::{is_fluid, update_density, UpdateConstants};
 use crate::boundary::no_penetration::NoPenetration;
 use crate::interaction::Rates;
-use crate::particles::{gather, gather_soa3, ParticleKind, Particles, PermuteScratch};
+use crate::particles::{ParticleKind, Particles};
+use crate::reorder::{PermuteScratch, Reorder};
 use crate::soa::Soa3;
 use crate::watchdog::Limits;
 use rayon::prelude::*;
@@ -26,10 +27,10 @@ pub struct SymplecticState {
 }
 
 impl SymplecticState {
-    pub(crate) fn permute(&mut self, perm: &[u32], s: &mut PermuteScratch) {
-        gather_soa3(&mut self.pos_pre, perm, &mut s.f64s);
-        gather_soa3(&mut self.vel_pre, perm, &mut s.f32s);
-        gather(&mut self.rho_pre, perm, &mut s.f32s);
+    pub(crate) fn permute(&mut self, r: &Reorder, s: &mut PermuteScratch) {
+        r.apply_soa3(&mut self.pos_pre, &mut s.f64s);
+        r.apply_soa3(&mut self.vel_pre, &mut s.f32s);
+        r.apply(&mut self.rho_pre, &mut s.f32s);
     }
 }
 

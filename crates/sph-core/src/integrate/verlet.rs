@@ -6,7 +6,8 @@
 
 use super::{is_fluid, symplectic, update_density, UpdateConstants};
 use crate::interaction::Rates;
-use crate::particles::{gather, gather_soa3, Particles, PermuteScratch};
+use crate::particles::Particles;
+use crate::reorder::{PermuteScratch, Reorder};
 use crate::soa::Soa3;
 use crate::watchdog::Limits;
 use rayon::prelude::*;
@@ -27,9 +28,9 @@ impl VerletState {
         VerletState { vel_m1: p.vel.clone(), rho_m1: p.rho.clone(), since_euler: 0, pos_start: Soa3::default() }
     }
 
-    pub(crate) fn permute(&mut self, perm: &[u32], s: &mut PermuteScratch) {
-        gather_soa3(&mut self.vel_m1, perm, &mut s.f32s);
-        gather(&mut self.rho_m1, perm, &mut s.f32s);
+    pub(crate) fn permute(&mut self, r: &Reorder, s: &mut PermuteScratch) {
+        r.apply_soa3(&mut self.vel_m1, &mut s.f32s);
+        r.apply(&mut self.rho_m1, &mut s.f32s);
     }
 }
 
