@@ -84,7 +84,8 @@ pub struct CellGrid {
     pub cell_start: Vec<u32>,
     /// Cell of each particle, sorted order.
     pub cell: Vec<u32>,
-    /// Position relative to the corner of the particle's cell, m, sorted order.
+    /// Position relative to the corner of the particle's cell, m, sorted order (after
+    /// [`CellGrid::finish`]).
     pub posc: Soa3<f32>,
     /// Per cell: 1 when it or a cell within `reach` of it holds fluid, else 0 (set by
     /// [`CellGrid::finish`]). A particle of a cell with 0 has no fluid neighbour.
@@ -96,6 +97,8 @@ pub struct CellGrid {
     counts: Vec<u32>,
     /// The stretches the last sort moved (see `reorder.rs`).
     moved: MovedRuns,
+    /// Work array of the reordering of `posc`.
+    posc_scratch: Vec<f32>,
 }
 
 impl CellGrid {
@@ -124,6 +127,7 @@ impl CellGrid {
             keys: Vec::new(),
             counts: vec![0; 2 * ncells + 1],
             moved: MovedRuns::default(),
+            posc_scratch: Vec::new(),
         }
     }
 
@@ -138,6 +142,7 @@ impl CellGrid {
             + self.fluid_near.capacity()
             + self.near_tmp.capacity()
             + self.moved.memory_bytes()
+            + 4 * self.posc_scratch.capacity()
     }
 
     /// Counting sort by cell, fluid before boundary within each cell. Particle `i` with
@@ -150,13 +155,23 @@ impl CellGrid {
         let bins = 2 * self.cell_count();
         let shape = self.shape;
         self.keys.resize(n, 0);
+        // Each particle's position relative to its cell's corner, in the old order (reordered
+        // with the particles by `finish`).
+        self.posc.resize(n, [0.0; 3]);
         const TASK: usize = 4096;
-        self.keys.par_chunks_mut(TASK).enumerate().for_each(|(t, keys)| {
+        let (px, py, pz) = self.posc.split_mut();
+        let chunks = self.keys.par_chunks_mut(TASK).zip(px.par_chunks_mut(TASK)).zip(py.par_chunks_mut(TASK)).zip(pz.par_chunks_mut(TASK));
+        chunks.enumerate().for_each(|(t, (((keys, cx), cy), cz))| {
             let r = t * TASK..t * TASK + keys.len();
             let (x, y, z, kind, remove) = (&pos.x[r.clone()], &pos.y[r.clone()], &pos.z[r.clone()], &kind[r.clone()], &remove[r]);
             for j in 0..keys.len() {
-                let cell = shape.index(shape.coords_of([x[j], y[j], z[j]]));
+                let c = shape.coords_of([x[j], y[j], z[j]]);
+                let cell = shape.index(c);
                 keys[j] = if remove[j] != 0 { bins as u32 } else { 2 * cell + (kind[j] != ParticleKind::Fluid) as u32 };
+                let o = shape.corner(c);
+                cx[j] = (x[j] - o[0]) as f32;
+                cy[j] = (y[j] - o[1]) as f32;
+                cz[j] = (z[j] - o[2]) as f32;
             }
         });
         self.counts.iter_mut().for_each(|c| *c = 0);
@@ -220,36 +235,19 @@ impl CellGrid {
         self.cell_start[2 * c] as usize..self.cell_start[2 * c + 2] as usize
     }
 
-    /// After the particle arrays were reordered by [`CellGrid::sort`]'s permutation and the
-    /// removal bin dropped: drop the removed particles' cells (each kept particle's cell was
-    /// recorded by the sort) and record each particle's cell-relative position.
-    pub fn finish(&mut self, pos: &Soa3<f64>) {
-        const TASK: usize = 4096;
-        let n = pos.len();
+    /// After the particle arrays were reordered by [`CellGrid::sort`]'s permutation (their
+    /// positions unchanged since) and the removal bin dropped: reorder the cell-relative
+    /// positions the sort computed in the same way, drop the removed particles' cells (each kept
+    /// particle's cell was recorded by the sort), and mark the cells near fluid.
+    pub fn finish(&mut self) {
         let ncells = self.cell_count();
+        let kept = self.cell_start[2 * ncells] as usize;
         self.cell_start[2 * ncells + 1] = self.cell_start[2 * ncells];
-        self.cell.truncate(n);
-        debug_assert_eq!(self.cell.len(), n, "finish follows the sort of these particles");
-        self.posc.resize(n, [0.0; 3]);
+        debug_assert_eq!(self.cell.len(), self.posc.len(), "finish follows a sort");
+        self.cell.truncate(kept);
+        let reorder = Reorder { perm: &self.perm[..kept], moved: self.moved.get() };
+        reorder.apply_soa3(&mut self.posc, &mut self.posc_scratch);
         self.mark_fluid_near();
-        let shape = self.shape;
-        let cells = &self.cell;
-        let (px, py, pz) = self.posc.split_mut();
-        px.par_chunks_mut(TASK).zip(py.par_chunks_mut(TASK)).zip(pz.par_chunks_mut(TASK)).enumerate().for_each(|(t, ((x, y), z))| {
-            // Sorted by cell, a task meets each cell's particles in one run: its corner is
-            // computed once per run.
-            let (mut last, mut o) = (u32::MAX, [0.0; 3]);
-            for j in 0..x.len() {
-                let i = t * TASK + j;
-                if cells[i] != last {
-                    last = cells[i];
-                    o = shape.corner(shape.coords(last));
-                }
-                x[j] = (pos.x[i] - o[0]) as f32;
-                y[j] = (pos.y[i] - o[1]) as f32;
-                z[j] = (pos.z[i] - o[2]) as f32;
-            }
-        });
     }
 
     /// Whether a fluid particle can be within reach of particle `a` (sorted order): its cell is

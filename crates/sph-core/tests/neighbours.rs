@@ -38,7 +38,7 @@ fn sorted_grid(
         sorted.push(pos.get(i as usize));
         sorted_kind.push(kinds[i as usize]);
     }
-    grid.finish(&sorted);
+    grid.finish();
     (grid, sorted, sorted_kind)
 }
 
@@ -272,7 +272,7 @@ fn reordering_by_the_moved_stretches_equals_the_full_gather() {
         r.apply_soa3(&mut pos, &mut scratch_f64);
         assert_eq!(ids, want_ids, "round {round}");
         assert_eq!((0..kept).map(|k| pos.get(k)).collect::<Vec<_>>(), want_pos, "round {round}");
-        grid.finish(&pos);
+        grid.finish();
         // Drift: every particle by up to a hundredth of a cell along each axis (about 1 % change
         // cell), clamped to the box.
         for i in 0..pos.len() {
