@@ -5,7 +5,7 @@
 //! cell's stayers together and in their old order, so the permutation is the identity except over
 //! stretches that shift (the particles between a leaver's old and new places), and those are few
 //! and long: over the first 0.3 s of the dam-break anchor a rebuild moved a third of the particles
-//! on average, in about 37 stretches. An array is then reordered in place by copying only them,
+//! on average, in about 38 stretches. An array is then reordered in place by copying only them,
 //! through a buffer: the same result as the full gather `v ← v[perm]`, with two `memcpy`s per
 //! stretch where the gather reads every particle through the permutation. A sort with more
 //! stretches than reserved (the first one, from the generation order) takes the full gather, in
