@@ -97,8 +97,6 @@ pub struct CellGrid {
     counts: Vec<u32>,
     /// The stretches the last sort moved (see `reorder.rs`).
     moved: MovedRuns,
-    /// Work array of the reordering of `posc`.
-    posc_scratch: Vec<f32>,
 }
 
 impl CellGrid {
@@ -127,7 +125,6 @@ impl CellGrid {
             keys: Vec::new(),
             counts: vec![0; 2 * ncells + 1],
             moved: MovedRuns::default(),
-            posc_scratch: Vec::new(),
         }
     }
 
@@ -142,7 +139,6 @@ impl CellGrid {
             + self.fluid_near.capacity()
             + self.near_tmp.capacity()
             + self.moved.memory_bytes()
-            + 4 * self.posc_scratch.capacity()
     }
 
     /// Counting sort by cell, fluid before boundary within each cell. Particle `i` with
@@ -238,15 +234,16 @@ impl CellGrid {
     /// After the particle arrays were reordered by [`CellGrid::sort`]'s permutation (their
     /// positions unchanged since) and the removal bin dropped: reorder the cell-relative
     /// positions the sort computed in the same way, drop the removed particles' cells (each kept
-    /// particle's cell was recorded by the sort), and mark the cells near fluid.
-    pub fn finish(&mut self) {
+    /// particle's cell was recorded by the sort), and mark the cells near fluid. `scratch` is a
+    /// work buffer (the simulation passes the particle arrays' `f32` one, free at that point).
+    pub fn finish(&mut self, scratch: &mut Vec<f32>) {
         let ncells = self.cell_count();
         let kept = self.cell_start[2 * ncells] as usize;
         self.cell_start[2 * ncells + 1] = self.cell_start[2 * ncells];
         debug_assert_eq!(self.cell.len(), self.posc.len(), "finish follows a sort");
         self.cell.truncate(kept);
         let reorder = Reorder { perm: &self.perm[..kept], moved: self.moved.get() };
-        reorder.apply_soa3(&mut self.posc, &mut self.posc_scratch);
+        reorder.apply_soa3(&mut self.posc, scratch);
         self.mark_fluid_near();
     }
 

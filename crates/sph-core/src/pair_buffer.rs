@@ -561,7 +561,7 @@ pub(crate) mod tests {
         for &i in &perm {
             sorted.push(pos.get(i as usize));
         }
-        g.finish();
+        g.finish(&mut Vec::new());
         (g, sorted, sorted_kind)
     }
 

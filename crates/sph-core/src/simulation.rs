@@ -624,7 +624,7 @@ impl Simulation {
         if matches!(self.params.settings.integrator, Integrator::Verlet { .. }) {
             self.verlet.permute(&reorder, &mut self.scratch);
         }
-        self.grid.finish();
+        self.grid.finish(&mut self.scratch.f32s);
         self.flags.clear();
         self.flags.resize(kept, 0);
         self.stale = false;

@@ -38,7 +38,7 @@ fn sorted_grid(
         sorted.push(pos.get(i as usize));
         sorted_kind.push(kinds[i as usize]);
     }
-    grid.finish();
+    grid.finish(&mut Vec::new());
     (grid, sorted, sorted_kind)
 }
 
@@ -240,6 +240,7 @@ fn reordering_by_the_moved_stretches_equals_the_full_gather() {
     let mut scratch_u32 = Vec::new();
     let mut scratch_f64 = Vec::new();
     let mut scratch_kind = Vec::new();
+    let mut scratch_f32 = Vec::new();
     let mut stretches_used = 0;
     for round in 0..8 {
         // Round 3 removes every 97th particle.
@@ -272,7 +273,7 @@ fn reordering_by_the_moved_stretches_equals_the_full_gather() {
         r.apply_soa3(&mut pos, &mut scratch_f64);
         assert_eq!(ids, want_ids, "round {round}");
         assert_eq!((0..kept).map(|k| pos.get(k)).collect::<Vec<_>>(), want_pos, "round {round}");
-        grid.finish();
+        grid.finish(&mut scratch_f32);
         // Drift: every particle by up to a hundredth of a cell along each axis (about 1 % change
         // cell), clamped to the box.
         for i in 0..pos.len() {
