@@ -25,6 +25,7 @@ use crate::boundary::{code, BoundaryCondition};
 use crate::eos::Tait;
 use crate::group_scan::{with_group_candidates, GroupCandidates};
 use crate::kernel::Wendland;
+use crate::neighbour_rows::{columns, field, NeighbourRow};
 use crate::neighbours::CellGrid;
 use crate::pair_buffer::{scan, Neighbours, Pad, PairPass, L};
 use crate::params::{DensityDiffusion, Params, Viscosity};
@@ -139,6 +140,9 @@ pub struct StageFields {
     /// What each particle is to the pair loop (`boundary::code`: fluid, mDBC, DBC, switched off),
     /// a number so that the loop can blend on it.
     pub wall_code: Vec<f32>,
+    /// Velocity, density and the three fields above, one row per particle, as the fluid pair
+    /// pass reads its neighbours (`neighbour_rows.rs`).
+    pub rows: Vec<NeighbourRow>,
 }
 
 impl StageFields {
@@ -150,24 +154,28 @@ impl StageFields {
         self.p_over_rho.resize(n, 0.0);
         self.inv_rho.resize(n, 0.0);
         self.wall_code.resize(n, 0.0);
+        self.rows.resize(n, NeighbourRow::default());
         self.press
             .par_iter_mut()
             .zip(self.p_over_rho.par_iter_mut())
             .zip(self.inv_rho.par_iter_mut())
             .zip(self.wall_code.par_iter_mut())
+            .zip(self.rows.par_iter_mut())
             .enumerate()
             .with_min_len(4096)
-            .for_each(|(i, (((pr_, pr), ir), wc))| {
+            .for_each(|(i, ((((pr_, pr), ir), wc), row))| {
                 let r = p.rho[i];
                 *pr_ = eos.pressure(r);
                 *ir = 1.0 / r;
                 *pr = *pr_ * *ir;
                 *wc = wall_code(p.kind[i], conditions[p.object[i] as usize], mdbc_on.map_or(1, |on| on[i]));
+                *row = NeighbourRow::new(p.vel.get(i), r, *ir, *pr, *wc);
             });
     }
 
     pub fn memory_bytes(&self) -> usize {
         4 * (self.press.capacity() + self.p_over_rho.capacity() + self.inv_rho.capacity() + self.wall_code.capacity())
+            + std::mem::size_of::<NeighbourRow>() * self.rows.capacity()
     }
 }
 
@@ -502,12 +510,12 @@ unsafe fn cell_groups<const DDT: u8, const VISC: u8, const SCAN: u8, const DBC_W
             let s = if !(shared && gc.keep_within::<SCAN>(g.posc.get(m), support2, nb)) {
                 particle_sums::<DDT, VISC, SCAN>(c, inp, m, wall_code[m], nb)
             } else if DBC_WALLS {
-                let mut pass = boundary_pass(c, inp, m);
+                let mut pass = boundary_pass::<SCAN>(c, inp, m);
                 nb.pad(Pad { index: m as u32, r: 0.0 });
                 pass.pairs(nb);
                 boundary_sums(&pass, inp, m)
             } else {
-                let mut pass = fluid_pass::<DDT, VISC>(c, inp, m);
+                let mut pass = fluid_pass::<DDT, VISC, SCAN>(c, inp, m);
                 nb.pad(Pad { index: m as u32, r: 0.0 });
                 pass.pairs(nb);
                 fluid_sums(&pass)
@@ -563,7 +571,7 @@ pub(crate) fn lane_max(v: &[f32; L]) -> f32 {
 }
 
 /// A fluid particle's pair pass over its neighbours.
-struct FluidPass<'a, 'b, const DDT: u8, const VISC: u8> {
+struct FluidPass<'a, 'b, const DDT: u8, const VISC: u8, const SCAN: u8> {
     c: &'a PairConstants,
     inp: &'a InteractionInput<'b>,
     va: [f32; 3],
@@ -576,7 +584,7 @@ struct FluidPass<'a, 'b, const DDT: u8, const VISC: u8> {
     s: Lanes,
 }
 
-impl<const DDT: u8, const VISC: u8> PairPass for FluidPass<'_, '_, DDT, VISC> {
+impl<const DDT: u8, const VISC: u8, const SCAN: u8> PairPass for FluidPass<'_, '_, DDT, VISC, SCAN> {
     const FLUID_ONLY: bool = false;
 
     #[inline(always)]
@@ -585,23 +593,23 @@ impl<const DDT: u8, const VISC: u8> PairPass for FluidPass<'_, '_, DDT, VISC> {
         let (va, rho_a, pr_a, inv_ra, m) = (self.va, self.rho_a, self.pr_a, self.inv_ra, c.mass);
         let s = &mut self.s;
         for grp in 0..nb.groups() {
+            // SAFETY: every index in the buffer is a particle of this stage, and `SCAN` names
+            // instructions this CPU has (see `columns`).
+            let col = unsafe { columns::<SCAN>(&fl.rows, nb.idx.get_unchecked(grp * L..)) };
             for j in 0..L {
                 let k = grp * L + j;
-                // SAFETY: k < CAP + L, and every index in the buffer is a particle of this stage
-                // (below 2³¹: the offsets are i32 so that the gathers take 32-bit indices).
+                // SAFETY: k < CAP + L.
                 let (b, rx, ry, rz) =
                     unsafe { (*nb.idx.get_unchecked(k) as i32 as isize, *nb.rx.get_unchecked(k), *nb.ry.get_unchecked(k), *nb.rz.get_unchecked(k)) };
-                let (inv_rb, pr_b, rho_b, wc, vbx, vby, vbz) = unsafe {
-                    (
-                        *fl.inv_rho.as_ptr().offset(b),
-                        *fl.p_over_rho.as_ptr().offset(b),
-                        *inp.rho.as_ptr().offset(b),
-                        *fl.wall_code.as_ptr().offset(b),
-                        *inp.vel.x.as_ptr().offset(b),
-                        *inp.vel.y.as_ptr().offset(b),
-                        *inp.vel.z.as_ptr().offset(b),
-                    )
-                };
+                let (inv_rb, pr_b, rho_b, wc, vbx, vby, vbz) = (
+                    col[field::INV_RHO][j],
+                    col[field::P_OVER_RHO][j],
+                    col[field::RHO][j],
+                    col[field::WALL_CODE][j],
+                    col[field::VX][j],
+                    col[field::VY][j],
+                    col[field::VZ][j],
+                );
                 // What b is (`boundary::code`): fluid, an mDBC or DBC wall (α·boundary factor), an
                 // mDBC wall switched off (ignored), or a floating body (α as fluid, no diffusion).
                 let is_b = code::wall(wc);
@@ -648,16 +656,20 @@ impl<const DDT: u8, const VISC: u8> PairPass for FluidPass<'_, '_, DDT, VISC> {
 /// A fluid particle against all its neighbours.
 #[inline(always)]
 fn fluid_particle<const DDT: u8, const VISC: u8, const SCAN: u8>(c: &PairConstants, inp: &InteractionInput, a: usize, nb: &mut Neighbours) -> Sums {
-    let mut pass = fluid_pass::<DDT, VISC>(c, inp, a);
+    let mut pass = fluid_pass::<DDT, VISC, SCAN>(c, inp, a);
     nb.gather::<_, SCAN>(inp.grid, inp.grid.posc.get(a), inp.grid.cell[a], c.kernel.support2, 0, Pad { index: a as u32, r: 0.0 }, &mut pass);
     fluid_sums(&pass)
 }
 
 /// Fluid particle `a`'s pass, its sums at zero.
 #[inline(always)]
-fn fluid_pass<'a, 'b, const DDT: u8, const VISC: u8>(c: &'a PairConstants, inp: &'a InteractionInput<'b>, a: usize) -> FluidPass<'a, 'b, DDT, VISC> {
+fn fluid_pass<'a, 'b, const DDT: u8, const VISC: u8, const SCAN: u8>(
+    c: &'a PairConstants,
+    inp: &'a InteractionInput<'b>,
+    a: usize,
+) -> FluidPass<'a, 'b, DDT, VISC, SCAN> {
     let fl = inp.fields;
-    FluidPass::<DDT, VISC> {
+    FluidPass::<DDT, VISC, SCAN> {
         c,
         inp,
         va: inp.vel.get(a),
@@ -672,7 +684,7 @@ fn fluid_pass<'a, 'b, const DDT: u8, const VISC: u8>(c: &'a PairConstants, inp: 
 
 /// A fluid particle's sums from its pass over all its neighbours.
 #[inline(always)]
-fn fluid_sums<const DDT: u8, const VISC: u8>(pass: &FluidPass<DDT, VISC>) -> Sums {
+fn fluid_sums<const DDT: u8, const VISC: u8, const SCAN: u8>(pass: &FluidPass<DDT, VISC, SCAN>) -> Sums {
     let (c, s) = (pass.c, &pass.s);
     let near_dbc = lane_max(&s.bound) > 0.0;
     let diffusion = if near_dbc { 0.0 } else { c.ddt_coef * lane_sum(&s.ddt) };
@@ -680,14 +692,14 @@ fn fluid_sums<const DDT: u8, const VISC: u8>(pass: &FluidPass<DDT, VISC>) -> Sum
 }
 
 /// A DBC boundary particle's pass: continuity from its fluid neighbours (Crespo et al. 2007).
-struct BoundaryPass<'a, 'b> {
+struct BoundaryPass<'a, 'b, const SCAN: u8> {
     c: &'a PairConstants,
     inp: &'a InteractionInput<'b>,
     va: [f32; 3],
     s: Lanes,
 }
 
-impl PairPass for BoundaryPass<'_, '_> {
+impl<const SCAN: u8> PairPass for BoundaryPass<'_, '_, SCAN> {
     const FLUID_ONLY: bool = true;
 
     #[inline(always)]
@@ -695,14 +707,13 @@ impl PairPass for BoundaryPass<'_, '_> {
         let (c, inp, va, m) = (self.c, self.inp, self.va, self.c.mass);
         let s = &mut self.s;
         for grp in 0..nb.groups() {
+            // SAFETY: as in `FluidPass::pairs`.
+            let col = unsafe { columns::<SCAN>(&inp.fields.rows, nb.idx.get_unchecked(grp * L..)) };
             for j in 0..L {
                 let k = grp * L + j;
-                // SAFETY: as in `FluidPass::pairs`.
-                let (b, rx, ry, rz) =
-                    unsafe { (*nb.idx.get_unchecked(k) as i32 as isize, *nb.rx.get_unchecked(k), *nb.ry.get_unchecked(k), *nb.rz.get_unchecked(k)) };
-                let (inv_rb, vbx, vby, vbz) = unsafe {
-                    (*inp.fields.inv_rho.as_ptr().offset(b), *inp.vel.x.as_ptr().offset(b), *inp.vel.y.as_ptr().offset(b), *inp.vel.z.as_ptr().offset(b))
-                };
+                // SAFETY: k < CAP + L.
+                let (rx, ry, rz) = unsafe { (*nb.rx.get_unchecked(k), *nb.ry.get_unchecked(k), *nb.rz.get_unchecked(k)) };
+                let (inv_rb, vbx, vby, vbz) = (col[field::INV_RHO][j], col[field::VX][j], col[field::VY][j], col[field::VZ][j]);
                 let r2 = rx * rx + ry * ry + rz * rz;
                 let f = c.kernel.grad_factor(r2.sqrt());
                 let dv_r = (va[0] - vbx) * rx + (va[1] - vby) * ry + (va[2] - vbz) * rz;
@@ -720,7 +731,7 @@ pub(crate) const NO_LAMINAR: LaminarConstants = LaminarConstants { nu4: 0.0, nu4
 /// (the exact reaction of what they feel from it), and continuity for DBC bodies. Contacts with
 /// walls and other bodies are the body dynamics' business, not SPH's (DualSPHysics with an
 /// external solver does the same).
-struct FloatingPass<'a, 'b, const VISC: u8> {
+struct FloatingPass<'a, 'b, const VISC: u8, const SCAN: u8> {
     c: &'a PairConstants,
     inp: &'a InteractionInput<'b>,
     va: [f32; 3],
@@ -731,30 +742,24 @@ struct FloatingPass<'a, 'b, const VISC: u8> {
     s: Lanes,
 }
 
-impl<const VISC: u8> PairPass for FloatingPass<'_, '_, VISC> {
+impl<const VISC: u8, const SCAN: u8> PairPass for FloatingPass<'_, '_, VISC, SCAN> {
     const FLUID_ONLY: bool = true;
 
     #[inline(always)]
     fn pairs(&mut self, nb: &Neighbours) {
-        let (c, inp, fl) = (self.c, self.inp, self.inp.fields);
+        let (c, inp) = (self.c, self.inp);
         let (va, rho_a, pr_a, inv_ra, m) = (self.va, self.rho_a, self.pr_a, self.inv_ra, c.mass);
         let s = &mut self.s;
         for grp in 0..nb.groups() {
+            // SAFETY: as in `FluidPass::pairs`.
+            let col = unsafe { columns::<SCAN>(&inp.fields.rows, nb.idx.get_unchecked(grp * L..)) };
             for j in 0..L {
                 let k = grp * L + j;
                 // SAFETY: as in `FluidPass::pairs`.
                 let (b, rx, ry, rz) =
                     unsafe { (*nb.idx.get_unchecked(k) as i32 as isize, *nb.rx.get_unchecked(k), *nb.ry.get_unchecked(k), *nb.rz.get_unchecked(k)) };
-                let (inv_rb, pr_b, rho_b, vbx, vby, vbz) = unsafe {
-                    (
-                        *fl.inv_rho.as_ptr().offset(b),
-                        *fl.p_over_rho.as_ptr().offset(b),
-                        *inp.rho.as_ptr().offset(b),
-                        *inp.vel.x.as_ptr().offset(b),
-                        *inp.vel.y.as_ptr().offset(b),
-                        *inp.vel.z.as_ptr().offset(b),
-                    )
-                };
+                let (inv_rb, pr_b, rho_b, vbx, vby, vbz) =
+                    (col[field::INV_RHO][j], col[field::P_OVER_RHO][j], col[field::RHO][j], col[field::VX][j], col[field::VY][j], col[field::VZ][j]);
                 let r2 = rx * rx + ry * ry + rz * rz;
                 let f = c.kernel.grad_factor(r2.sqrt());
                 let dv_r = (va[0] - vbx) * rx + (va[1] - vby) * ry + (va[2] - vbz) * rz;
@@ -782,7 +787,7 @@ impl<const VISC: u8> PairPass for FloatingPass<'_, '_, VISC> {
 #[inline(always)]
 fn floating_particle<const VISC: u8, const SCAN: u8>(c: &PairConstants, inp: &InteractionInput, a: usize, nb: &mut Neighbours) -> Sums {
     let fl = inp.fields;
-    let mut pass = FloatingPass::<VISC> {
+    let mut pass = FloatingPass::<VISC, SCAN> {
         c,
         inp,
         va: inp.vel.get(a),
@@ -800,19 +805,19 @@ fn floating_particle<const VISC: u8, const SCAN: u8>(c: &PairConstants, inp: &In
 /// A DBC boundary particle: continuity from its fluid neighbours.
 #[inline(always)]
 fn boundary_particle<const SCAN: u8>(c: &PairConstants, inp: &InteractionInput, a: usize, nb: &mut Neighbours) -> Sums {
-    let mut pass = boundary_pass(c, inp, a);
+    let mut pass = boundary_pass::<SCAN>(c, inp, a);
     nb.gather::<_, SCAN>(inp.grid, inp.grid.posc.get(a), inp.grid.cell[a], c.kernel.support2, 0, Pad { index: a as u32, r: 0.0 }, &mut pass);
     boundary_sums(&pass, inp, a)
 }
 
 /// DBC particle `a`'s pass, its sums at zero.
 #[inline(always)]
-fn boundary_pass<'a, 'b>(c: &'a PairConstants, inp: &'a InteractionInput<'b>, a: usize) -> BoundaryPass<'a, 'b> {
+fn boundary_pass<'a, 'b, const SCAN: u8>(c: &'a PairConstants, inp: &'a InteractionInput<'b>, a: usize) -> BoundaryPass<'a, 'b, SCAN> {
     BoundaryPass { c, inp, va: inp.vel.get(a), s: Lanes::zero() }
 }
 
 /// A DBC particle's sums from its pass over its fluid neighbours.
 #[inline(always)]
-fn boundary_sums(pass: &BoundaryPass, inp: &InteractionInput, a: usize) -> Sums {
+fn boundary_sums<const SCAN: u8>(pass: &BoundaryPass<SCAN>, inp: &InteractionInput, a: usize) -> Sums {
     Sums { ace: [0.0; 3], arc: inp.rho[a] * lane_sum(&pass.s.cont), visc_dt: lane_max(&pass.s.visc) }
 }

@@ -20,6 +20,7 @@ pub mod integrate;
 pub mod interaction;
 pub mod kernel;
 pub mod measure;
+pub mod neighbour_rows;
 pub mod neighbours;
 mod pair_buffer;
 pub mod params;
