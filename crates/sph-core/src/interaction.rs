@@ -11,8 +11,9 @@
 //! Per particle, the loop runs in two phases: a branch-free sweep over the candidates of the
 //! neighbour cells keeps those within 2h in a small buffer (index and distance vector), then the
 //! pair terms run over the kept neighbours only, 16 at a time in independent lanes so that the
-//! compiler turns them into vector instructions (gathers on AVX2/AVX-512; see `simd.rs` for the
-//! run-time dispatch). About one candidate in six is a neighbour (a sphere of radius 2h in a 6h
+//! compiler turns them into vector instructions (see `simd.rs` for the run-time dispatch); each
+//! group of 16 reads its neighbours' fields from their rows (`neighbour_rows.rs`: 16 loads and a
+//! transpose on AVX2/AVX-512). About one candidate in six is a neighbour (a sphere of radius 2h in a 6h
 //! cube). The lanes are summed in a fixed order, so results are deterministic. With AVX-512 or
 //! AVX2 the fluid particles of one quarter of a cell share the sweep, each then keeping its own neighbours
 //! from the group's short list, the same buffer bit for bit ([`CandidateScan`], `group_scan.rs`).
