@@ -4,8 +4,9 @@
 //!
 //! With AVX-512 the L = 16 rows of one lane group are 16 loads of 256 bits, turned into the 8
 //! columns (one field, 16 lanes each) by the classic 8 × 8 transpose run in both 256-bit halves
-//! of a register at once: 32 shuffles, where the seven gathers read 112 single floats. With
-//! AVX2, two 8 × 8 transposes. The values are the same floats as the arrays', so the pair pass
+//! of a register at once (32 shuffles as written; the compiler picks its own, about as many),
+//! where the seven gathers read 112 single floats. With AVX2, two 8 × 8 transposes. Measured in
+//! BENCHMARKS.md ("The neighbour rows"). The values are the same floats as the arrays', so the pair pass
 //! gives the same bits either way (`tests/simd_parity.rs` compares the levels; the bits of whole
 //! runs are compared file for file, BENCHMARKS.md).
 
