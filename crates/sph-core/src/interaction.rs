@@ -141,8 +141,8 @@ pub struct StageFields {
     /// What each particle is to the pair loop (`boundary::code`: fluid, mDBC, DBC, switched off),
     /// a number so that the loop can blend on it.
     pub wall_code: Vec<f32>,
-    /// Velocity, density and the three fields above, one row per particle, as the fluid pair
-    /// pass reads its neighbours (`neighbour_rows.rs`).
+    /// Velocity, density and the three fields above, one row per particle, as the pair passes
+    /// read their neighbours (`neighbour_rows.rs`).
     pub rows: Vec<NeighbourRow>,
 }
 

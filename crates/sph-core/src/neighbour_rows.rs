@@ -1,14 +1,15 @@
-//! What the fluid pair pass reads of each neighbour, packed in one 32-byte row per particle:
-//! velocity, density, 1/ρ, P/ρ and the wall code ([`NeighbourRow`]), so that the pass loads
-//! each neighbour's row once where it gathered seven arrays one lane at a time.
+//! What the pair passes of `interaction.rs` (fluid, DBC wall and floating particles) read of
+//! each neighbour, packed in one 32-byte row per particle: velocity, density, 1/ρ, P/ρ and the
+//! wall code ([`NeighbourRow`]), so that a pass loads each neighbour's row once where it
+//! gathered up to seven arrays one lane at a time.
 //!
 //! With AVX-512 the L = 16 rows of one lane group are 16 loads of 256 bits, turned into the 8
 //! columns (one field, 16 lanes each) by the classic 8 × 8 transpose run in both 256-bit halves
 //! of a register at once (32 shuffles as written; the compiler picks its own, about as many),
-//! where the seven gathers read 112 single floats. With AVX2, two 8 × 8 transposes. Measured in
-//! BENCHMARKS.md ("The neighbour rows"). The values are the same floats as the arrays', so the pair pass
-//! gives the same bits either way (`tests/simd_parity.rs` compares the levels; the bits of whole
-//! runs are compared file for file, BENCHMARKS.md).
+//! where the seven gathers read 112 single floats. With AVX2, two 8 × 8 transposes. The values
+//! are the same floats as the arrays', so the passes give the same bits either way (the unit
+//! test below; `tests/simd_parity.rs` compares the levels). Measured in BENCHMARKS.md ("The
+//! neighbour rows").
 
 use crate::pair_buffer::{scan, L};
 
