@@ -26,7 +26,7 @@ use crate::boundary::{code, BoundaryCondition};
 use crate::eos::Tait;
 use crate::group_scan::{with_group_candidates, GroupCandidates};
 use crate::kernel::Wendland;
-use crate::neighbour_rows::{columns, field, NeighbourRow};
+use crate::neighbour_rows::{columns, field, lane, NeighbourRow};
 use crate::neighbours::CellGrid;
 use crate::pair_buffer::{scan, Neighbours, Pad, PairPass, L};
 use crate::params::{DensityDiffusion, Params, Viscosity};
@@ -602,15 +602,10 @@ impl<const DDT: u8, const VISC: u8, const SCAN: u8> PairPass for FluidPass<'_, '
                 // SAFETY: k < CAP + L.
                 let (b, rx, ry, rz) =
                     unsafe { (*nb.idx.get_unchecked(k) as i32 as isize, *nb.rx.get_unchecked(k), *nb.ry.get_unchecked(k), *nb.rz.get_unchecked(k)) };
-                let (inv_rb, pr_b, rho_b, wc, vbx, vby, vbz) = (
-                    col[field::INV_RHO][j],
-                    col[field::P_OVER_RHO][j],
-                    col[field::RHO][j],
-                    col[field::WALL_CODE][j],
-                    col[field::VX][j],
-                    col[field::VY][j],
-                    col[field::VZ][j],
-                );
+                // SAFETY: b is a particle of this stage (the buffer's entry k, lane j of `col`).
+                let row = unsafe { lane::<SCAN>(&col, &fl.rows, b as usize, j) };
+                let (inv_rb, pr_b, rho_b, wc, vbx, vby, vbz) =
+                    (row[field::INV_RHO], row[field::P_OVER_RHO], row[field::RHO], row[field::WALL_CODE], row[field::VX], row[field::VY], row[field::VZ]);
                 // What b is (`boundary::code`): fluid, an mDBC or DBC wall (α·boundary factor), an
                 // mDBC wall switched off (ignored), or a floating body (α as fluid, no diffusion).
                 let is_b = code::wall(wc);
@@ -712,9 +707,10 @@ impl<const SCAN: u8> PairPass for BoundaryPass<'_, '_, SCAN> {
             let col = unsafe { columns::<SCAN>(&inp.fields.rows, nb.idx.get_unchecked(grp * L..)) };
             for j in 0..L {
                 let k = grp * L + j;
-                // SAFETY: k < CAP + L.
-                let (rx, ry, rz) = unsafe { (*nb.rx.get_unchecked(k), *nb.ry.get_unchecked(k), *nb.rz.get_unchecked(k)) };
-                let (inv_rb, vbx, vby, vbz) = (col[field::INV_RHO][j], col[field::VX][j], col[field::VY][j], col[field::VZ][j]);
+                // SAFETY: k < CAP + L, and b is a particle of this stage (lane j of `col`).
+                let (b, rx, ry, rz) = unsafe { (*nb.idx.get_unchecked(k) as usize, *nb.rx.get_unchecked(k), *nb.ry.get_unchecked(k), *nb.rz.get_unchecked(k)) };
+                let row = unsafe { lane::<SCAN>(&col, &inp.fields.rows, b, j) };
+                let (inv_rb, vbx, vby, vbz) = (row[field::INV_RHO], row[field::VX], row[field::VY], row[field::VZ]);
                 let r2 = rx * rx + ry * ry + rz * rz;
                 let f = c.kernel.grad_factor(r2.sqrt());
                 let dv_r = (va[0] - vbx) * rx + (va[1] - vby) * ry + (va[2] - vbz) * rz;
@@ -759,8 +755,10 @@ impl<const VISC: u8, const SCAN: u8> PairPass for FloatingPass<'_, '_, VISC, SCA
                 // SAFETY: as in `FluidPass::pairs`.
                 let (b, rx, ry, rz) =
                     unsafe { (*nb.idx.get_unchecked(k) as i32 as isize, *nb.rx.get_unchecked(k), *nb.ry.get_unchecked(k), *nb.rz.get_unchecked(k)) };
+                // SAFETY: as in `FluidPass::pairs`.
+                let row = unsafe { lane::<SCAN>(&col, &inp.fields.rows, b as usize, j) };
                 let (inv_rb, pr_b, rho_b, vbx, vby, vbz) =
-                    (col[field::INV_RHO][j], col[field::P_OVER_RHO][j], col[field::RHO][j], col[field::VX][j], col[field::VY][j], col[field::VZ][j]);
+                    (row[field::INV_RHO], row[field::P_OVER_RHO], row[field::RHO], row[field::VX], row[field::VY], row[field::VZ]);
                 let r2 = rx * rx + ry * ry + rz * rz;
                 let f = c.kernel.grad_factor(r2.sqrt());
                 let dv_r = (va[0] - vbx) * rx + (va[1] - vby) * ry + (va[2] - vbz) * rz;

@@ -42,7 +42,9 @@ impl NeighbourRow {
 }
 
 /// The rows of the L particles `idx[0..L]`, as columns: `out[f][j]` is field `f` of particle
-/// `idx[j]`. `SCAN` names the instructions to use (the caller's `pair_buffer::scan` level).
+/// `idx[j]`, on the vector levels (`SCAN` = AVX-512 or AVX2, the caller's `pair_buffer::scan`
+/// level). The baseline returns nothing to read: it takes each lane's row with [`lane`], one
+/// row at a time, as a transposed copy would cost it more than it saves.
 ///
 /// # Safety
 /// Every `idx[j]` must index `rows`; with `SCAN` = AVX-512 or AVX2 the CPU must have those
@@ -60,14 +62,22 @@ pub(crate) unsafe fn columns<const SCAN: u8>(rows: &[NeighbourRow], idx: &[u32])
             return columns_avx2(rows.as_ptr(), idx.as_ptr());
         }
     }
-    let mut out = [[0.0; L]; 8];
-    for j in 0..L {
-        let r = rows.get_unchecked(*idx.get_unchecked(j) as usize);
-        for f in 0..8 {
-            out[f][j] = r.0[f];
-        }
+    [[0.0; L]; 8]
+}
+
+/// Lane `j`'s neighbour `b`, its fields by [`field`]: from `col` (what [`columns`] gave for the
+/// lane group) on the vector levels, from `b`'s row on the baseline.
+///
+/// # Safety
+/// `b` must index `rows`, and `col` be [`columns`]'s result at the same `SCAN` for the group
+/// holding `b` in lane `j`.
+#[inline(always)]
+pub(crate) unsafe fn lane<const SCAN: u8>(col: &[[f32; L]; 8], rows: &[NeighbourRow], b: usize, j: usize) -> [f32; 8] {
+    if cfg!(target_arch = "x86_64") && (SCAN == scan::AVX512 || SCAN == scan::AVX2) {
+        std::array::from_fn(|f| col[f][j])
+    } else {
+        rows.get_unchecked(b).0
     }
-    out
 }
 
 /// [`columns`] with AVX-512: register i holds row i in its low half and row i + 8 in its high
@@ -154,6 +164,17 @@ mod tests {
     use super::*;
     use crate::simd::{self, SimdLevel};
 
+    /// Every lane's fields as a pass reads them at level `SCAN` ([`columns`], then [`lane`]), as
+    /// bits, field by field.
+    ///
+    /// # Safety
+    /// As for [`columns`].
+    unsafe fn read<const SCAN: u8>(rows: &[NeighbourRow], idx: &[u32; L]) -> [[u32; L]; 8] {
+        let col = columns::<SCAN>(rows, idx);
+        let by_lane: [[f32; 8]; L] = std::array::from_fn(|j| lane::<SCAN>(&col, rows, idx[j] as usize, j));
+        std::array::from_fn(|f| std::array::from_fn(|j| by_lane[j][f].to_bits()))
+    }
+
     #[test]
     fn columns_are_the_rows_transposed_at_every_level() {
         // Distinct floats in every field of every row (NaN and -0.0 bits included), so that a
@@ -179,18 +200,17 @@ mod tests {
                 _ => std::array::from_fn(|_| next()),
             };
             let want: [[u32; L]; 8] = std::array::from_fn(|f| std::array::from_fn(|j| rows[idx[j] as usize].0[f].to_bits()));
-            let bits = |c: [[f32; L]; 8]| -> [[u32; L]; 8] { std::array::from_fn(|f| std::array::from_fn(|j| c[f][j].to_bits())) };
             // SAFETY: every index is below n; each level runs only when the CPU has it.
             unsafe {
-                assert_eq!(bits(columns::<{ scan::SCALAR }>(&rows, &idx)), want, "scalar, indices {idx:?}");
+                assert_eq!(read::<{ scan::SCALAR }>(&rows, &idx), want, "scalar, indices {idx:?}");
                 #[cfg(target_arch = "x86_64")]
                 {
                     if simd::level() >= SimdLevel::Avx2 {
-                        assert_eq!(bits(columns::<{ scan::AVX2 }>(&rows, &idx)), want, "AVX2, indices {idx:?}");
+                        assert_eq!(read::<{ scan::AVX2 }>(&rows, &idx), want, "AVX2, indices {idx:?}");
                         checked += 1;
                     }
                     if simd::level() >= SimdLevel::Avx512 {
-                        assert_eq!(bits(columns::<{ scan::AVX512 }>(&rows, &idx)), want, "AVX-512, indices {idx:?}");
+                        assert_eq!(read::<{ scan::AVX512 }>(&rows, &idx), want, "AVX-512, indices {idx:?}");
                         checked += 1;
                     }
                 }
