@@ -175,10 +175,10 @@ pub fn compute(level: SimdLevel, scan: CandidateScan, c: &MdbcConstants, inp: &M
                 let sums = match level {
                     // SAFETY: `level` only names instruction sets detected on this CPU.
                     #[cfg(target_arch = "x86_64")]
-                    SimdLevel::Avx512 => unsafe { ghost_sums_avx512(c, inp, b, &mut nb) },
+                    SimdLevel::Avx512 => unsafe { ghost_sums_avx512(c, inp, b, slip, &mut nb) },
                     #[cfg(target_arch = "x86_64")]
-                    SimdLevel::Avx2 => unsafe { ghost_sums_avx2(c, inp, b, &mut nb) },
-                    _ => ghost_sums::<{ scan::SCALAR }>(c, inp, b, &mut nb),
+                    SimdLevel::Avx2 => unsafe { ghost_sums_avx2(c, inp, b, slip, &mut nb) },
+                    _ => ghost_sums::<{ scan::SCALAR }>(c, inp, b, slip, &mut nb),
                 };
                 let r = resolve(c, slip, &sums);
                 rho[k] = r.rho.clamp(c.rho_range.0, c.rho_range.1);
@@ -265,12 +265,14 @@ unsafe fn ghost_group<const SCAN: u8>(
     for t in members {
         let b = base + t.k as usize;
         let sums = if shared && gc.keep_within::<SCAN>(t.node.point, c.kernel.support2, nb) {
-            let mut pass = GhostPass { c, inp, lanes: Lanes { s: [[0.0; L]; 20] } };
             nb.pad(ghost_pad(c));
-            pass.pairs(nb);
-            ghost_finish(&pass, inp, b, &t.node)
+            if t.slip == Slip::Vel0 {
+                ghost_pass::<false>(c, inp, b, &t.node, |p| p.pairs(nb))
+            } else {
+                ghost_pass::<true>(c, inp, b, &t.node, |p| p.pairs(nb))
+            }
         } else {
-            ghost_sums::<SCAN>(c, inp, b, nb)
+            ghost_sums::<SCAN>(c, inp, b, t.slip, nb)
         };
         store(t.k as usize, t.slip, &sums);
     }
@@ -311,7 +313,7 @@ struct GhostSums {
     b: [f64; 4],
     /// The matrix A, row-major.
     a: [[f64; 4]; 4],
-    /// Σ V W v.
+    /// Σ V W v (v2 modes only; 0 in `Vel0`).
     vel: [f64; 3],
     /// Ghost − particle, m.
     ghost: [f64; 3],
@@ -325,15 +327,28 @@ struct GhostSums {
 /// Σ V F r ⊗ r (6, symmetric), Σ V W v (3). A is assembled from them.
 struct Lanes {
     s: [[f32; L]; 20],
+    /// Whether Σ V W v was summed (v2 modes only: v1 shows the fluid the wall's own velocity).
+    vel: bool,
 }
 
-struct GhostPass<'a, 'b> {
+/// The pair pass at a ghost node. With `VEL` false (mode `Vel0`), the velocity sums Σ V W v are
+/// left out: v1 never reads them, and they cost three of the four reads per neighbour.
+struct GhostPass<'a, 'b, const VEL: bool> {
     c: &'a MdbcConstants,
     inp: &'a MdbcInput<'b>,
     lanes: Lanes,
 }
 
-impl PairPass for GhostPass<'_, '_> {
+/// Run `f` on a fresh pass (see [`GhostPass`] for `VEL`) and finish the sums of node `g` of
+/// boundary particle `b`.
+#[inline(always)]
+fn ghost_pass<const VEL: bool>(c: &MdbcConstants, inp: &MdbcInput, b: usize, g: &Ghost, f: impl FnOnce(&mut GhostPass<'_, '_, VEL>)) -> GhostSums {
+    let mut pass = GhostPass::<VEL> { c, inp, lanes: Lanes { s: [[0.0; L]; 20], vel: VEL } };
+    f(&mut pass);
+    ghost_finish(&pass.lanes, inp, b, g)
+}
+
+impl<const VEL: bool> PairPass for GhostPass<'_, '_, VEL> {
     const FLUID_ONLY: bool = true;
 
     #[inline(always)]
@@ -349,7 +364,8 @@ impl PairPass for GhostPass<'_, '_> {
                 // (below 2³¹).
                 let (f, rx, ry, rz) =
                     unsafe { (*nb.idx.get_unchecked(k) as i32 as isize, *nb.rx.get_unchecked(k), *nb.ry.get_unchecked(k), *nb.rz.get_unchecked(k)) };
-                let (rho_f, vfx, vfy, vfz) = unsafe { (*rho.as_ptr().offset(f), *v.x.as_ptr().offset(f), *v.y.as_ptr().offset(f), *v.z.as_ptr().offset(f)) };
+                // SAFETY: f is a particle of this stage.
+                let rho_f = unsafe { *rho.as_ptr().offset(f) };
                 let r = (rx * rx + ry * ry + rz * rz).sqrt();
                 let w = c.kernel.w(r);
                 let fr = c.kernel.grad_factor(r);
@@ -374,9 +390,13 @@ impl PairPass for GhostPass<'_, '_> {
                 s[14][j] += gy * ry;
                 s[15][j] += gy * rz;
                 s[16][j] += gz * rz;
-                s[17][j] += vw * vfx;
-                s[18][j] += vw * vfy;
-                s[19][j] += vw * vfz;
+                if VEL {
+                    // SAFETY: as above.
+                    let (vfx, vfy, vfz) = unsafe { (*v.x.as_ptr().offset(f), *v.y.as_ptr().offset(f), *v.z.as_ptr().offset(f)) };
+                    s[17][j] += vw * vfx;
+                    s[18][j] += vw * vfy;
+                    s[19][j] += vw * vfz;
+                }
             }
         }
     }
@@ -384,14 +404,14 @@ impl PairPass for GhostPass<'_, '_> {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,popcnt")]
-unsafe fn ghost_sums_avx512(c: &MdbcConstants, inp: &MdbcInput, b: usize, nb: &mut Neighbours) -> GhostSums {
-    ghost_sums::<{ scan::AVX512 }>(c, inp, b, nb)
+unsafe fn ghost_sums_avx512(c: &MdbcConstants, inp: &MdbcInput, b: usize, slip: Slip, nb: &mut Neighbours) -> GhostSums {
+    ghost_sums::<{ scan::AVX512 }>(c, inp, b, slip, nb)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma,popcnt")]
-unsafe fn ghost_sums_avx2(c: &MdbcConstants, inp: &MdbcInput, b: usize, nb: &mut Neighbours) -> GhostSums {
-    ghost_sums::<{ scan::AVX2 }>(c, inp, b, nb)
+unsafe fn ghost_sums_avx2(c: &MdbcConstants, inp: &MdbcInput, b: usize, slip: Slip, nb: &mut Neighbours) -> GhostSums {
+    ghost_sums::<{ scan::AVX2 }>(c, inp, b, slip, nb)
 }
 
 /// Where boundary particle `b`'s ghost node is.
@@ -430,19 +450,30 @@ fn ghost_pad(c: &MdbcConstants) -> Pad {
 
 /// Locate the ghost node of boundary particle `b` and sum over the fluid around it.
 #[inline(always)]
-fn ghost_sums<const SCAN: u8>(c: &MdbcConstants, inp: &MdbcInput, b: usize, nb: &mut Neighbours) -> GhostSums {
+fn ghost_sums<const SCAN: u8>(c: &MdbcConstants, inp: &MdbcInput, b: usize, slip: Slip, nb: &mut Neighbours) -> GhostSums {
     let g = locate(inp, b);
-    let mut pass = GhostPass { c, inp, lanes: Lanes { s: [[0.0; L]; 20] } };
-    nb.gather::<_, SCAN>(inp.grid, g.point, g.cell, c.kernel.support2, 0, ghost_pad(c), &mut pass);
-    ghost_finish(&pass, inp, b, &g)
+    let (grid, support2, pad) = (inp.grid, c.kernel.support2, ghost_pad(c));
+    if slip == Slip::Vel0 {
+        ghost_pass::<false>(c, inp, b, &g, |p| nb.gather::<_, SCAN>(grid, g.point, g.cell, support2, 0, pad, p))
+    } else {
+        ghost_pass::<true>(c, inp, b, &g, |p| nb.gather::<_, SCAN>(grid, g.point, g.cell, support2, 0, pad, p))
+    }
 }
 
 /// The ghost sums from the pass over the node's fluid neighbours.
 #[inline(always)]
-fn ghost_finish(pass: &GhostPass, inp: &MdbcInput, b: usize, g: &Ghost) -> GhostSums {
+fn ghost_finish(lanes: &Lanes, inp: &MdbcInput, b: usize, g: &Ghost) -> GhostSums {
     let pose = &inp.poses[inp.particles.object[b] as usize];
     let x = inp.particles.pos.get(b);
-    let sum = |i: usize| pass.lanes.s[i].iter().map(|&v| v as f64).sum::<f64>();
+    // Each sum in f64, over the lanes in order from −0 (as `Iterator::sum` adds), all 20 side
+    // by side rather than one after the other.
+    let mut t = [-0.0f64; 20];
+    for j in 0..L {
+        for (ti, si) in t.iter_mut().zip(&lanes.s) {
+            *ti += si[j] as f64;
+        }
+    }
+    let sum = |i: usize| t[i];
     let mut out = GhostSums { ghost: g.ghost, normal: g.normal, ..Default::default() };
     out.b = [sum(0), sum(1), sum(2), sum(3)];
     // A = [[Σ V W, −Σ V W rᵀ], [Σ V ∇W, −Σ V ∇W ⊗ rᵀ]], ∇W = F r.
@@ -456,7 +487,9 @@ fn ghost_finish(pass: &GhostPass, inp: &MdbcInput, b: usize, g: &Ghost) -> Ghost
             out.a[i + 1][j + 1] = -rr[i][j];
         }
     }
-    out.vel = [sum(17), sum(18), sum(19)];
+    if lanes.vel {
+        out.vel = [sum(17), sum(18), sum(19)];
+    }
     out.wall_vel = pose.velocity_at(x);
     out.wall_acc = pose.acceleration_at(x);
     out
@@ -480,8 +513,7 @@ fn resolve(c: &MdbcConstants, slip: Slip, s: &GhostSums) -> Resolved {
     }
     let shepard = s.b[0] / vw;
     // The 3×3 (x, z) system in 2D, the 4×4 one in 3D.
-    let idx: &[usize] = if c.dim == Dim::Two { &[0, 1, 3] } else { &[0, 1, 2, 3] };
-    let solved = solve(&s.a, &s.b, idx);
+    let solved = if c.dim == Dim::Two { solve(&s.a, &s.b, [0, 1, 3]) } else { solve(&s.a, &s.b, [0, 1, 2, 3]) };
     let to_particle = s.ghost.map(|g| -g);
     match slip {
         Slip::Vel0 => {
@@ -519,9 +551,9 @@ fn resolve(c: &MdbcConstants, slip: Slip, s: &GhostSums) -> Resolved {
 
 /// Solve the sub-system of `a u = b` on the rows and columns `idx` by Gauss–Jordan elimination
 /// with partial pivoting. Returns u (in the full 4-vector layout, unused entries 0), det and
-/// ‖A‖∞·‖A⁻¹‖∞; `None` when singular.
-fn solve(a: &[[f64; 4]; 4], b: &[f64; 4], idx: &[usize]) -> Option<([f64; 4], f64, f64)> {
-    let n = idx.len();
+/// ‖A‖∞·‖A⁻¹‖∞; `None` when singular. `N`, the size, is a constant so that the loops unroll.
+fn solve<const N: usize>(a: &[[f64; 4]; 4], b: &[f64; 4], idx: [usize; N]) -> Option<([f64; 4], f64, f64)> {
+    let n = N;
     let mut m = [[0.0f64; 8]; 4];
     for (i, &ri) in idx.iter().enumerate() {
         for (j, &cj) in idx.iter().enumerate() {
@@ -542,14 +574,16 @@ fn solve(a: &[[f64; 4]; 4], b: &[f64; 4], idx: &[usize]) -> Option<([f64; 4], f6
         }
         let d = m[col][col];
         det *= d;
-        for j in 0..2 * n {
+        // Columns up to `col` of the left half are never read again (they would become the
+        // identity's), so the row operations start after it.
+        for j in col + 1..2 * n {
             m[col][j] /= d;
         }
         for row in 0..n {
             if row != col {
                 let f = m[row][col];
                 if f != 0.0 {
-                    for j in 0..2 * n {
+                    for j in col + 1..2 * n {
                         m[row][j] -= f * m[col][j];
                     }
                 }
@@ -562,4 +596,82 @@ fn solve(a: &[[f64; 4]; 4], b: &[f64; 4], idx: &[usize]) -> Option<([f64; 4], f6
         u[ri] = (0..n).map(|j| m[i][n + j] * b[idx[j]]).sum();
     }
     Some((u, det, norm_a * norm_inv))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::solve;
+
+    /// Determinant by cofactor expansion along the first row (n ≤ 4).
+    fn det(m: &[Vec<f64>]) -> f64 {
+        if m.len() == 1 {
+            return m[0][0];
+        }
+        (0..m.len()).map(|j| if j % 2 == 0 { 1.0 } else { -1.0 } * m[0][j] * det(&minor(m, 0, j))).sum()
+    }
+
+    fn minor(m: &[Vec<f64>], r: usize, c: usize) -> Vec<Vec<f64>> {
+        m.iter().enumerate().filter(|&(i, _)| i != r).map(|(_, row)| row.iter().enumerate().filter(|&(j, _)| j != c).map(|(_, &v)| v).collect()).collect()
+    }
+
+    fn norm_inf(m: &[Vec<f64>]) -> f64 {
+        m.iter().map(|row| row.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max)
+    }
+
+    /// u, det and ‖A‖∞‖A⁻¹‖∞ against cofactor expansion and the adjugate, on the 4×4 system and
+    /// the 2D 3×3 sub-system, for random matrices, some with zeros where the elimination would
+    /// pivot (A[0][0] = 0, a zero column below the diagonal); a singular system gives `None`.
+    #[test]
+    fn solve_matches_cofactors() {
+        let mut seed = 12345u64;
+        let mut rand = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for case in 0..400 {
+            let mut a = [[0.0; 4]; 4];
+            for row in a.iter_mut() {
+                for v in row.iter_mut() {
+                    *v = rand();
+                }
+            }
+            if case % 4 == 1 {
+                a[0][0] = 0.0;
+            }
+            if case % 4 == 2 {
+                a[1][1] = 0.0;
+                a[2][1] = 0.0;
+                a[3][1] = 0.0;
+            }
+            let b = [rand(), rand(), rand(), rand()];
+            for idx in [vec![0, 1, 2, 3], vec![0, 1, 3]] {
+                let got = if idx.len() == 4 { solve(&a, &b, [0, 1, 2, 3]) } else { solve(&a, &b, [0, 1, 3]) };
+                let sub: Vec<Vec<f64>> = idx.iter().map(|&r| idx.iter().map(|&c| a[r][c]).collect()).collect();
+                let d = det(&sub);
+                let (u, det_got, cond) = got.expect("a regular system");
+                assert!((det_got - d).abs() <= 1e-12 * (1.0 + d.abs()), "case {case}: det {det_got} against {d}");
+                // A u = b on the sub-system; unused entries 0.
+                for (i, &r) in idx.iter().enumerate() {
+                    let lhs: f64 = idx.iter().enumerate().map(|(j, &c)| sub[i][j] * u[c]).sum();
+                    let scale = 1.0 + norm_inf(&sub) * u.iter().map(|v| v.abs()).fold(0.0, f64::max);
+                    assert!((lhs - b[r]).abs() <= 1e-9 * scale, "case {case}: row {r} gives {lhs} against {}", b[r]);
+                }
+                if idx.len() == 3 {
+                    assert_eq!(u[2], 0.0);
+                }
+                // A⁻¹ = adj(A)/det.
+                let n = idx.len();
+                let inv: Vec<Vec<f64>> =
+                    (0..n).map(|i| (0..n).map(|j| if (i + j) % 2 == 0 { 1.0 } else { -1.0 } * det(&minor(&sub, j, i)) / d).collect()).collect();
+                let want = norm_inf(&sub) * norm_inf(&inv);
+                assert!((cond - want).abs() <= 1e-8 * want, "case {case}: condition {cond} against {want}");
+            }
+        }
+        let mut singular = [[1.0; 4]; 4];
+        singular[0][0] = 2.0;
+        for row in singular.iter_mut() {
+            row[2] = 0.0;
+        }
+        assert!(solve(&singular, &[1.0; 4], [0, 1, 2, 3]).is_none());
+    }
 }
