@@ -3,8 +3,10 @@
 # `cases/dambreak-3d.toml` at dp = 0.015 m with DBC walls and with mDBC walls (the same
 # variants as `benches/mdbc.rs`: 3 layers each, or DBC as shipped with 1 layer), run at the same
 # time, one thread each, each pinned to its own core, the cores swapped every round. Each run's
-# summary gives particle-steps per CPU-second of its time-stepping (setup excluded); the ratio
-# DBC/mDBC of these is the cost of an mDBC particle-step in DBC ones.
+# summary gives its particles and particle-steps per CPU-second of its time-stepping (setup
+# excluded), so CPU seconds per step = particles / rate; the ratio mDBC/DBC of these is the cost
+# of an mDBC step in DBC steps (the issue's measure), on walls of 3 layers each or against the
+# case as shipped.
 #
 #   benches/mdbc-cost.sh [ROUNDS=4] [T_END=0.03 s] [DBC_LAYERS=3]
 #
@@ -26,13 +28,14 @@ variant() { # layers boundary -> case file
 variant "$dbc_layers" dbc
 variant 3 mdbc
 rate() { grep -oE '[0-9.]+e[0-9]+ particle-steps per CPU-second' "$1" | cut -d' ' -f1; }
+particles() { grep -oE '^particles +[0-9]+' "$1" | grep -oE '[0-9]+$'; }
 steps() { grep -oE 'in [0-9]+ steps' "$1" | cut -d' ' -f2; }
 run() { # core case log
     local pin=()
     [ "$(nproc)" -ge 2 ] && command -v taskset >/dev/null && pin=(taskset -c "$1")
     "${pin[@]}" "$bin" run "$2" --t-end "$t_end" --threads 1 --no-snapshots --out "$dir/out-$(basename "$2" .toml)" >"$3" 2>&1
 }
-echo "round  DBC ($dbc_layers layers) steps, particle-steps/CPU-s  mDBC (3 layers) steps, particle-steps/CPU-s  mDBC/DBC"
+echo "round  DBC ($dbc_layers layers): particles, steps, ms per step   mDBC (3 layers): particles, steps, ms per step   mDBC/DBC"
 ratios=()
 for r in $(seq 1 "$rounds"); do
     a=$((r % 2)) b=$(((r + 1) % 2))
@@ -46,8 +49,9 @@ for r in $(seq 1 "$rounds"); do
     fi
     d=$(rate "$dir/dbc.log") m=$(rate "$dir/mdbc.log")
     [ -n "$d" ] && [ -n "$m" ] || { echo "a run failed:" >&2; tail -5 "$dir/dbc.log" "$dir/mdbc.log" >&2; exit 1; }
-    ratio=$(awk -v d="$d" -v m="$m" 'BEGIN { printf "%.3f", d / m }')
+    nd=$(particles "$dir/dbc.log") nm=$(particles "$dir/mdbc.log")
+    read -r td tm ratio < <(awk -v d="$d" -v m="$m" -v nd="$nd" -v nm="$nm" 'BEGIN { printf "%.2f %.2f %.3f\n", 1e3 * nd / d, 1e3 * nm / m, (nm / m) / (nd / d) }')
     ratios+=("$ratio")
-    echo "$r      $(steps "$dir/dbc.log"), $d                          $(steps "$dir/mdbc.log"), $m                      $ratio"
+    echo "$r      $nd, $(steps "$dir/dbc.log"), $td                       $nm, $(steps "$dir/mdbc.log"), $tm                         $ratio"
 done
-printf '%s\n' "${ratios[@]}" | sort -n | awk '{ v[NR] = $1 } END { m = (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2; printf "median mDBC/DBC per particle-step: %.3f (%d rounds, from %s to %s)\n", m, NR, v[1], v[NR] }'
+printf '%s\n' "${ratios[@]}" | sort -n | awk '{ v[NR] = $1 } END { m = (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2; printf "median mDBC/DBC per step: %.3f (%d rounds, from %s to %s)\n", m, NR, v[1], v[NR] }'
