@@ -1,12 +1,14 @@
-//! The candidate scan shared by a group of fluid particles: the particles of one octant of one
-//! cell are scanned for together, once, keeping every candidate within 2h of the group's
-//! bounding box; each member then keeps its own neighbours from that short list.
+//! The candidate scan shared by a group of fluid particles (or DBC wall particles, or mDBC ghost
+//! nodes): those of one quarter of one cell (the halves along x and along z) are scanned for
+//! together, once, keeping every candidate within 2h of the group's bounding box; each member
+//! then keeps its own neighbours from that short list.
 //!
-//! A particle's own scan ([`Neighbours::gather`]) reads about 1,100 candidates in 3D to keep
-//! about 175 (the rows of 3 × 3 × 3 cells of 2h around a sphere of radius 2h). The box of an
-//! octant is at most h wide, and the candidates within 2h of it are about 2.5 times a
-//! particle's neighbours, so each member filters ~440 candidates instead of ~1,100, and the
-//! ~1,100 of the group's own scan are shared by its ~5 members.
+//! A particle's own scan ([`Neighbours::gather`]) reads the rows of 3 × 3 × 3 cells of 2h
+//! around it (about 1,100 particles in the bulk at coefh 1, trimmed to the cells its sphere can
+//! reach) to keep about 175. The box of a quarter is at most h × 2h × h. In the 3D dam break at
+//! dp = 0.015 (coefh 1), a fluid group has 8.6 members on average, and its list about 300
+//! candidates, which each member filters to its ~160 neighbours; an mDBC ghost group has 7.4
+//! members, 170 candidates and 104 neighbours each.
 //!
 //! The result is the particle's own scan, bit for bit: the group scan visits the same rows in
 //! the same order, each trimmed to the cells that the box can reach (a superset of those that

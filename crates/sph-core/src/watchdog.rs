@@ -1,7 +1,7 @@
 //! Run-time checks of every update: finite values, the density range, the domain and the
 //! displacement per step. A fluid particle that fails a range check is flagged for removal (it
 //! leaves at the next neighbour-grid rebuild, and is counted and logged); a non-finite value, or a
-//! boundary particle out of range, stops the run with a [`SimError`] naming the particle.
+//! boundary particle out of range, stops the run with a [`SimError`](crate::error::SimError) naming the particle.
 //! PHYSICS.md, "Particle exclusion".
 
 use crate::params::{Dim, Params};
