@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The cost of mDBC against DBC per particle-step, robust against a machine whose speed drifts:
+# The cost of mDBC against DBC per step, robust against a machine whose speed drifts:
 # `cases/dambreak-3d.toml` at dp = 0.015 m with DBC walls and with mDBC walls (the same
 # variants as `benches/mdbc.rs`: 3 layers each, or DBC as shipped with 1 layer), run at the same
 # time, one thread each, each pinned to its own core, the cores swapped every round. Each run's
