@@ -327,8 +327,6 @@ struct GhostSums {
 /// Σ V F r ⊗ r (6, symmetric), Σ V W v (3). A is assembled from them.
 struct Lanes {
     s: [[f32; L]; 20],
-    /// Whether Σ V W v was summed (v2 modes only: v1 shows the fluid the wall's own velocity).
-    vel: bool,
 }
 
 /// The pair pass at a ghost node. With `VEL` false (mode `Vel0`), the velocity sums Σ V W v are
@@ -343,9 +341,9 @@ struct GhostPass<'a, 'b, const VEL: bool> {
 /// boundary particle `b`.
 #[inline(always)]
 fn ghost_pass<const VEL: bool>(c: &MdbcConstants, inp: &MdbcInput, b: usize, g: &Ghost, f: impl FnOnce(&mut GhostPass<'_, '_, VEL>)) -> GhostSums {
-    let mut pass = GhostPass::<VEL> { c, inp, lanes: Lanes { s: [[0.0; L]; 20], vel: VEL } };
+    let mut pass = GhostPass::<VEL> { c, inp, lanes: Lanes { s: [[0.0; L]; 20] } };
     f(&mut pass);
-    ghost_finish(&pass.lanes, inp, b, g)
+    ghost_finish::<VEL>(&pass.lanes, inp, b, g)
 }
 
 impl<const VEL: bool> PairPass for GhostPass<'_, '_, VEL> {
@@ -460,16 +458,18 @@ fn ghost_sums<const SCAN: u8>(c: &MdbcConstants, inp: &MdbcInput, b: usize, slip
     }
 }
 
-/// The ghost sums from the pass over the node's fluid neighbours.
+/// The ghost sums from the pass over the node's fluid neighbours (with `VEL`, those of
+/// [`GhostPass`], the velocity sums too).
 #[inline(always)]
-fn ghost_finish(lanes: &Lanes, inp: &MdbcInput, b: usize, g: &Ghost) -> GhostSums {
+fn ghost_finish<const VEL: bool>(lanes: &Lanes, inp: &MdbcInput, b: usize, g: &Ghost) -> GhostSums {
     let pose = &inp.poses[inp.particles.object[b] as usize];
     let x = inp.particles.pos.get(b);
-    // Each sum in f64, over the lanes in order from −0 (as `Iterator::sum` adds), all 20 side
-    // by side rather than one after the other.
+    // Each sum in f64, over the lanes in order from −0 (as `Iterator::sum` adds), all of them
+    // side by side rather than one after the other; without `VEL`, the last three are not summed.
+    let used = if VEL { 20 } else { 17 };
     let mut t = [-0.0f64; 20];
     for j in 0..L {
-        for (ti, si) in t.iter_mut().zip(&lanes.s) {
+        for (ti, si) in t[..used].iter_mut().zip(&lanes.s) {
             *ti += si[j] as f64;
         }
     }
@@ -487,7 +487,7 @@ fn ghost_finish(lanes: &Lanes, inp: &MdbcInput, b: usize, g: &Ghost) -> GhostSum
             out.a[i + 1][j + 1] = -rr[i][j];
         }
     }
-    if lanes.vel {
+    if VEL {
         out.vel = [sum(17), sum(18), sum(19)];
     }
     out.wall_vel = pose.velocity_at(x);
