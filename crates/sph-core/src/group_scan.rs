@@ -172,11 +172,17 @@ impl GroupCandidates {
     unsafe fn box_batch_avx2(&mut self, g: &CellGrid, r: &BoxRow, b: usize, count: usize) {
         use std::arch::x86_64::*;
         let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-        let live = _mm256_cmpgt_epi32(_mm256_set1_epi32(count as i32), lanes);
-        let x = _mm256_maskload_ps(g.posc.x.as_ptr().add(b), live);
-        let y = _mm256_maskload_ps(g.posc.y.as_ptr().add(b), live);
-        let z = _mm256_maskload_ps(g.posc.z.as_ptr().add(b), live);
-        let cb = _mm256_maskload_epi32(g.cell.as_ptr().add(b) as *const i32, live);
+        let (px, py, pz, pc) = (g.posc.x.as_ptr().add(b), g.posc.y.as_ptr().add(b), g.posc.z.as_ptr().add(b), g.cell.as_ptr().add(b) as *const i32);
+        // Masked loads only for a short batch at the very end of the arrays (they cost several
+        // times a plain load on some CPUs, AMD Zen 1 among them); the lanes past `count` are
+        // dropped from `keep` below.
+        let len = g.posc.x.len().min(g.posc.y.len()).min(g.posc.z.len()).min(g.cell.len());
+        let (x, y, z, cb) = if b + 8 <= len {
+            (_mm256_loadu_ps(px), _mm256_loadu_ps(py), _mm256_loadu_ps(pz), _mm256_loadu_si256(pc as *const __m256i))
+        } else {
+            let live = _mm256_cmpgt_epi32(_mm256_set1_epi32(count as i32), lanes);
+            (_mm256_maskload_ps(px, live), _mm256_maskload_ps(py, live), _mm256_maskload_ps(pz, live), _mm256_maskload_epi32(pc, live))
+        };
         let tx = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_sub_epi32(_mm256_set1_epi32(r.base as i32), cb)), _mm256_set1_ps(r.cs));
         let (ty, tz) = (_mm256_set1_ps(r.ty), _mm256_set1_ps(r.tz));
         let p = [_mm256_sub_ps(x, tx), _mm256_add_ps(y, ty), _mm256_add_ps(z, tz)];
@@ -258,15 +264,15 @@ impl GroupCandidates {
     #[inline]
     unsafe fn keep_batch_avx2(&self, p: [f32; 3], support2: f32, nb: &mut Neighbours, b: usize, count: usize) {
         use std::arch::x86_64::*;
-        let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-        let live = _mm256_cmpgt_epi32(_mm256_set1_epi32(count as i32), lanes);
-        let q = _mm256_maskload_epi32(self.idx.as_ptr().add(b) as *const i32, live);
-        let tx = _mm256_maskload_ps(self.tx.as_ptr().add(b), live);
-        let x = _mm256_maskload_ps(self.x.as_ptr().add(b), live);
-        let ty = _mm256_maskload_ps(self.ty.as_ptr().add(b), live);
-        let y = _mm256_maskload_ps(self.y.as_ptr().add(b), live);
-        let tz = _mm256_maskload_ps(self.tz.as_ptr().add(b), live);
-        let z = _mm256_maskload_ps(self.z.as_ptr().add(b), live);
+        // Plain loads: the arrays run L entries past any list, and the lanes past `count` are
+        // dropped from `keep` below.
+        let q = _mm256_loadu_si256(self.idx.as_ptr().add(b) as *const __m256i);
+        let tx = _mm256_loadu_ps(self.tx.as_ptr().add(b));
+        let x = _mm256_loadu_ps(self.x.as_ptr().add(b));
+        let ty = _mm256_loadu_ps(self.ty.as_ptr().add(b));
+        let y = _mm256_loadu_ps(self.y.as_ptr().add(b));
+        let tz = _mm256_loadu_ps(self.tz.as_ptr().add(b));
+        let z = _mm256_loadu_ps(self.z.as_ptr().add(b));
         let rx = _mm256_sub_ps(_mm256_add_ps(_mm256_set1_ps(p[0]), tx), x);
         let ry = _mm256_sub_ps(_mm256_sub_ps(_mm256_set1_ps(p[1]), ty), y);
         let rz = _mm256_sub_ps(_mm256_sub_ps(_mm256_set1_ps(p[2]), tz), z);

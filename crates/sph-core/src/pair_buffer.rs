@@ -292,7 +292,7 @@ impl Neighbours {
     }
 
     /// [`Neighbours::scan_scalar`] 8 candidates at a time (two halves of the ≤ 16): loads
-    /// (masked for a partial half), the same arithmetic in the same order (no FMA, so the same
+    /// (masked for a partial half at the end of the arrays), the same arithmetic in the same order (no FMA, so the same
     /// bits), a compare whose sign mask picks a row of [`PACK8`], and one permute per stream that
     /// moves the kept lanes to the front, in order, before a whole-vector store. A full batch
     /// computes both halves before storing either, so that their work overlaps.
@@ -330,18 +330,31 @@ impl Neighbours {
             self.push_avx2(hi, _mm256_add_epi32(_mm256_set1_epi32(q as i32), lanes));
             return;
         }
+        let len = r.x.len().min(r.y.len()).min(r.z.len()).min(r.cell.len());
         let mut done = 0;
         while done < count {
             let m = (count - done).min(8);
             let q = b + done;
-            let live = _mm256_cmpgt_epi32(_mm256_set1_epi32(m as i32), lanes);
-            let half = v.half(
-                _mm256_maskload_ps(px.add(q), live),
-                _mm256_maskload_ps(py.add(q), live),
-                _mm256_maskload_ps(pz.add(q), live),
-                _mm256_maskload_epi32(pc.add(q), live),
-                (1u32 << m) - 1,
-            );
+            // Masked loads only at the very end of the arrays (they cost several times a plain
+            // load on some CPUs, AMD Zen 1 among them); the lanes past `m` are dropped.
+            let half = if q + 8 <= len {
+                v.half(
+                    _mm256_loadu_ps(px.add(q)),
+                    _mm256_loadu_ps(py.add(q)),
+                    _mm256_loadu_ps(pz.add(q)),
+                    _mm256_loadu_si256(pc.add(q) as *const __m256i),
+                    (1u32 << m) - 1,
+                )
+            } else {
+                let live = _mm256_cmpgt_epi32(_mm256_set1_epi32(m as i32), lanes);
+                v.half(
+                    _mm256_maskload_ps(px.add(q), live),
+                    _mm256_maskload_ps(py.add(q), live),
+                    _mm256_maskload_ps(pz.add(q), live),
+                    _mm256_maskload_epi32(pc.add(q), live),
+                    (1u32 << m) - 1,
+                )
+            };
             self.push_avx2(half, _mm256_add_epi32(_mm256_set1_epi32(q as i32), lanes));
             done += 8;
         }
