@@ -26,6 +26,8 @@ use crate::boundary::{code, BoundaryCondition};
 use crate::eos::Tait;
 use crate::group_scan::{with_group_candidates, GroupCandidates};
 use crate::kernel::Wendland;
+#[cfg(target_arch = "x86_64")]
+use crate::neighbour_rows::half_columns_avx2;
 use crate::neighbour_rows::{columns, field, lane, NeighbourRow};
 use crate::neighbours::CellGrid;
 use crate::pair_buffer::{scan, Neighbours, Pad, PairPass, L};
@@ -590,9 +592,20 @@ impl<const DDT: u8, const VISC: u8, const SCAN: u8> PairPass for FluidPass<'_, '
 
     #[inline(always)]
     fn pairs(&mut self, nb: &Neighbours) {
-        let (c, inp, fl) = (self.c, self.inp, self.inp.fields);
-        let (va, rho_a, pr_a, inv_ra, m) = (self.va, self.rho_a, self.pr_a, self.inv_ra, c.mass);
-        let s = &mut self.s;
+        #[cfg(target_arch = "x86_64")]
+        if SCAN == scan::AVX2 {
+            // One half of the lanes at a time, over all the groups: each lane sums the same
+            // neighbours in the same order (the same bits), and only one half's sums and
+            // temporaries compete for AVX2's sixteen registers (2-6 % less CPU on AMD Zen 3,
+            // BENCHMARKS.md).
+            // SAFETY: `SCAN` = AVX2 names instructions this CPU has (see `columns`).
+            unsafe {
+                self.half_pairs::<0>(nb);
+                self.half_pairs::<8>(nb);
+            }
+            return;
+        }
+        let fl = self.inp.fields;
         for grp in 0..nb.groups() {
             // SAFETY: every index in the buffer is a particle of this stage, and `SCAN` names
             // instructions this CPU has (see `columns`).
@@ -604,47 +617,77 @@ impl<const DDT: u8, const VISC: u8, const SCAN: u8> PairPass for FluidPass<'_, '
                     unsafe { (*nb.idx.get_unchecked(k) as i32 as isize, *nb.rx.get_unchecked(k), *nb.ry.get_unchecked(k), *nb.rz.get_unchecked(k)) };
                 // SAFETY: b is a particle of this stage (the buffer's entry k, lane j of `col`).
                 let row = unsafe { lane::<SCAN>(&col, &fl.rows, b as usize, j) };
-                let (inv_rb, pr_b, rho_b, wc, vbx, vby, vbz) =
-                    (row[field::INV_RHO], row[field::P_OVER_RHO], row[field::RHO], row[field::WALL_CODE], row[field::VX], row[field::VY], row[field::VZ]);
-                // What b is (`boundary::code`): fluid, an mDBC or DBC wall (α·boundary factor), an
-                // mDBC wall switched off (ignored), or a floating body (α as fluid, no diffusion).
-                let is_b = code::wall(wc);
-                let on = code::visible(wc);
-                let is_dbc = code::dbc(wc);
-                let r2 = rx * rx + ry * ry + rz * rz;
-                let f = on * c.kernel.grad_factor(r2.sqrt());
-                let vol_b = m * inv_rb;
-                let dv_r = (va[0] - vbx) * rx + (va[1] - vby) * ry + (va[2] - vbz) * rz;
-                let inv_r2e = 1.0 / (r2 + c.eta2);
-                s.cont[j] += continuity::pair(vol_b, f, dv_r);
-                let pf = momentum::pressure_factor(m, pr_a, pr_b, inv_ra, inv_rb);
-                if VISC == visc::ARTIFICIAL {
-                    let alpha = c.alpha_c0_h + is_b * (c.alpha_c0_h_bound - c.alpha_c0_h);
-                    let vf = viscosity::monaghan_factor(alpha, m, dv_r, inv_r2e, rho_a, rho_b);
-                    s.add_ace(j, -(pf + vf) * f, [rx, ry, rz]);
-                } else {
-                    // SAFETY: `tau` has one entry per particle (asserted by `compute_at`).
-                    let tb = unsafe { *inp.tau.as_ptr().offset(b) };
-                    let ta = self.tau_a;
-                    let t = [ta[0] + tb[0], ta[1] + tb[1], ta[2] + tb[2], ta[3] + tb[3], ta[4] + tb[4], ta[5] + tb[5]];
-                    let lam = &self.lam;
-                    let nu4 = lam.nu4 + is_b * (lam.nu4_bound - lam.nu4);
-                    let dv = [va[0] - vbx, va[1] - vby, va[2] - vbz];
-                    let v = sps::pair_acceleration(nu4, m, f, [rx, ry, rz], r2, inv_r2e, rho_a, rho_b, dv, t);
-                    s.add_ace_plus(j, -pf * f, [rx, ry, rz], v);
-                }
-                s.visc[j] = s.visc[j].max(on * viscosity::dt_term(dv_r, inv_r2e));
-                s.bound[j] = s.bound[j].max(is_dbc);
-                // Diffusion with fluid and mDBC wall neighbours: DualSPHysics skips floating
-                // ones, and turns it off next to DBC (f is 0 for a switched-off one).
-                let diffusing = code::diffusing(wc);
-                if DDT == 1 {
-                    s.ddt[j] += diffusing * molteni_pair(rho_a, inv_rb, m, f * r2 * inv_r2e);
-                } else if DDT == 2 {
-                    let gz = -(c.gravity[0] * rx + c.gravity[1] * ry + c.gravity[2] * rz);
-                    s.ddt[j] += diffusing * fourtakas_pair(rho_a, rho_b, c.hydrostatic.rho_h(gz), vol_b, f * r2 * inv_r2e);
-                }
+                self.pair(j, b, [rx, ry, rz], row);
             }
+        }
+    }
+}
+
+impl<const DDT: u8, const VISC: u8, const SCAN: u8> FluidPass<'_, '_, DDT, VISC, SCAN> {
+    /// The lanes `J0..J0 + 8` over every group of the buffer (AVX2).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2; every index in the buffer must be a particle of this stage.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn half_pairs<const J0: usize>(&mut self, nb: &Neighbours) {
+        let rows = &self.inp.fields.rows;
+        for grp in 0..nb.groups() {
+            let col = half_columns_avx2(rows.as_ptr(), nb.idx.as_ptr().add(grp * L + J0));
+            for j in 0..8 {
+                let k = grp * L + J0 + j;
+                let (b, rx, ry, rz) = (*nb.idx.get_unchecked(k) as i32 as isize, *nb.rx.get_unchecked(k), *nb.ry.get_unchecked(k), *nb.rz.get_unchecked(k));
+                self.pair(J0 + j, b, [rx, ry, rz], std::array::from_fn(|f| col[f][j]));
+            }
+        }
+    }
+
+    /// Lane `j`'s terms with neighbour `b` at `r` = x_a − x_b, its fields `row`.
+    #[inline(always)]
+    fn pair(&mut self, j: usize, b: isize, r: [f32; 3], row: [f32; 8]) {
+        let (c, inp) = (self.c, self.inp);
+        let (va, rho_a, pr_a, inv_ra, m) = (self.va, self.rho_a, self.pr_a, self.inv_ra, c.mass);
+        let s = &mut self.s;
+        let [rx, ry, rz] = r;
+        let (inv_rb, pr_b, rho_b, wc, vbx, vby, vbz) =
+            (row[field::INV_RHO], row[field::P_OVER_RHO], row[field::RHO], row[field::WALL_CODE], row[field::VX], row[field::VY], row[field::VZ]);
+        // What b is (`boundary::code`): fluid, an mDBC or DBC wall (α·boundary factor), an
+        // mDBC wall switched off (ignored), or a floating body (α as fluid, no diffusion).
+        let is_b = code::wall(wc);
+        let on = code::visible(wc);
+        let is_dbc = code::dbc(wc);
+        let r2 = rx * rx + ry * ry + rz * rz;
+        let f = on * c.kernel.grad_factor(r2.sqrt());
+        let vol_b = m * inv_rb;
+        let dv_r = (va[0] - vbx) * rx + (va[1] - vby) * ry + (va[2] - vbz) * rz;
+        let inv_r2e = 1.0 / (r2 + c.eta2);
+        s.cont[j] += continuity::pair(vol_b, f, dv_r);
+        let pf = momentum::pressure_factor(m, pr_a, pr_b, inv_ra, inv_rb);
+        if VISC == visc::ARTIFICIAL {
+            let alpha = c.alpha_c0_h + is_b * (c.alpha_c0_h_bound - c.alpha_c0_h);
+            let vf = viscosity::monaghan_factor(alpha, m, dv_r, inv_r2e, rho_a, rho_b);
+            s.add_ace(j, -(pf + vf) * f, [rx, ry, rz]);
+        } else {
+            // SAFETY: `tau` has one entry per particle (asserted by `compute_at`).
+            let tb = unsafe { *inp.tau.as_ptr().offset(b) };
+            let ta = self.tau_a;
+            let t = [ta[0] + tb[0], ta[1] + tb[1], ta[2] + tb[2], ta[3] + tb[3], ta[4] + tb[4], ta[5] + tb[5]];
+            let lam = &self.lam;
+            let nu4 = lam.nu4 + is_b * (lam.nu4_bound - lam.nu4);
+            let dv = [va[0] - vbx, va[1] - vby, va[2] - vbz];
+            let v = sps::pair_acceleration(nu4, m, f, [rx, ry, rz], r2, inv_r2e, rho_a, rho_b, dv, t);
+            s.add_ace_plus(j, -pf * f, [rx, ry, rz], v);
+        }
+        s.visc[j] = s.visc[j].max(on * viscosity::dt_term(dv_r, inv_r2e));
+        s.bound[j] = s.bound[j].max(is_dbc);
+        // Diffusion with fluid and mDBC wall neighbours: DualSPHysics skips floating
+        // ones, and turns it off next to DBC (f is 0 for a switched-off one).
+        let diffusing = code::diffusing(wc);
+        if DDT == 1 {
+            s.ddt[j] += diffusing * molteni_pair(rho_a, inv_rb, m, f * r2 * inv_r2e);
+        } else if DDT == 2 {
+            let gz = -(c.gravity[0] * rx + c.gravity[1] * ry + c.gravity[2] * rz);
+            s.ddt[j] += diffusing * fourtakas_pair(rho_a, rho_b, c.hydrostatic.rho_h(gz), vol_b, f * r2 * inv_r2e);
         }
     }
 }

@@ -117,42 +117,60 @@ unsafe fn columns_avx512(rows: *const NeighbourRow, idx: *const u32) -> [[f32; L
     out
 }
 
-/// [`columns`] with AVX2: the 8 × 8 transpose (unpack, shuffle, 128-bit permute), once for each
-/// half of the lanes.
+/// [`columns`] with AVX2: the 8 × 8 transpose of [`half_columns_avx2`], once for each half of
+/// the lanes.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
 unsafe fn columns_avx2(rows: *const NeighbourRow, idx: *const u32) -> [[f32; L]; 8] {
-    use std::arch::x86_64::*;
     let mut out = [[0.0f32; L]; 8];
     for half in 0..2 {
-        let row = |j: usize| _mm256_loadu_ps(rows.add(*idx.add(8 * half + j) as usize) as *const f32);
-        let (r0, r1, r2, r3, r4, r5, r6, r7) = (row(0), row(1), row(2), row(3), row(4), row(5), row(6), row(7));
-        let (t0, t1) = (_mm256_unpacklo_ps(r0, r1), _mm256_unpackhi_ps(r0, r1));
-        let (t2, t3) = (_mm256_unpacklo_ps(r2, r3), _mm256_unpackhi_ps(r2, r3));
-        let (t4, t5) = (_mm256_unpacklo_ps(r4, r5), _mm256_unpackhi_ps(r4, r5));
-        let (t6, t7) = (_mm256_unpacklo_ps(r6, r7), _mm256_unpackhi_ps(r6, r7));
-        let s0 = _mm256_shuffle_ps::<0x44>(t0, t2);
-        let s1 = _mm256_shuffle_ps::<0xEE>(t0, t2);
-        let s2 = _mm256_shuffle_ps::<0x44>(t1, t3);
-        let s3 = _mm256_shuffle_ps::<0xEE>(t1, t3);
-        let s4 = _mm256_shuffle_ps::<0x44>(t4, t6);
-        let s5 = _mm256_shuffle_ps::<0xEE>(t4, t6);
-        let s6 = _mm256_shuffle_ps::<0x44>(t5, t7);
-        let s7 = _mm256_shuffle_ps::<0xEE>(t5, t7);
-        let cols = [
-            _mm256_permute2f128_ps::<0x20>(s0, s4),
-            _mm256_permute2f128_ps::<0x20>(s1, s5),
-            _mm256_permute2f128_ps::<0x20>(s2, s6),
-            _mm256_permute2f128_ps::<0x20>(s3, s7),
-            _mm256_permute2f128_ps::<0x31>(s0, s4),
-            _mm256_permute2f128_ps::<0x31>(s1, s5),
-            _mm256_permute2f128_ps::<0x31>(s2, s6),
-            _mm256_permute2f128_ps::<0x31>(s3, s7),
-        ];
+        let cols = half_columns_avx2(rows, idx.add(8 * half));
         for (o, c) in out.iter_mut().zip(cols) {
-            _mm256_storeu_ps(o.as_mut_ptr().add(8 * half), c);
+            o[8 * half..8 * half + 8].copy_from_slice(&c);
         }
+    }
+    out
+}
+
+/// The rows of the 8 particles `idx[0..8]` as columns, with AVX2: `out[f][j]` is field `f` of
+/// particle `idx[j]` (the 8 × 8 transpose: unpack, shuffle, 128-bit permute). For a pass that
+/// runs one half of its lanes at a time.
+///
+/// # Safety
+/// Every `idx[j]`, j < 8, must index the rows at `rows`; the CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+pub(crate) unsafe fn half_columns_avx2(rows: *const NeighbourRow, idx: *const u32) -> [[f32; 8]; 8] {
+    use std::arch::x86_64::*;
+    let row = |j: usize| _mm256_loadu_ps(rows.add(*idx.add(j) as usize) as *const f32);
+    let (r0, r1, r2, r3, r4, r5, r6, r7) = (row(0), row(1), row(2), row(3), row(4), row(5), row(6), row(7));
+    let (t0, t1) = (_mm256_unpacklo_ps(r0, r1), _mm256_unpackhi_ps(r0, r1));
+    let (t2, t3) = (_mm256_unpacklo_ps(r2, r3), _mm256_unpackhi_ps(r2, r3));
+    let (t4, t5) = (_mm256_unpacklo_ps(r4, r5), _mm256_unpackhi_ps(r4, r5));
+    let (t6, t7) = (_mm256_unpacklo_ps(r6, r7), _mm256_unpackhi_ps(r6, r7));
+    let s0 = _mm256_shuffle_ps::<0x44>(t0, t2);
+    let s1 = _mm256_shuffle_ps::<0xEE>(t0, t2);
+    let s2 = _mm256_shuffle_ps::<0x44>(t1, t3);
+    let s3 = _mm256_shuffle_ps::<0xEE>(t1, t3);
+    let s4 = _mm256_shuffle_ps::<0x44>(t4, t6);
+    let s5 = _mm256_shuffle_ps::<0xEE>(t4, t6);
+    let s6 = _mm256_shuffle_ps::<0x44>(t5, t7);
+    let s7 = _mm256_shuffle_ps::<0xEE>(t5, t7);
+    let cols = [
+        _mm256_permute2f128_ps::<0x20>(s0, s4),
+        _mm256_permute2f128_ps::<0x20>(s1, s5),
+        _mm256_permute2f128_ps::<0x20>(s2, s6),
+        _mm256_permute2f128_ps::<0x20>(s3, s7),
+        _mm256_permute2f128_ps::<0x31>(s0, s4),
+        _mm256_permute2f128_ps::<0x31>(s1, s5),
+        _mm256_permute2f128_ps::<0x31>(s2, s6),
+        _mm256_permute2f128_ps::<0x31>(s3, s7),
+    ];
+    let mut out = [[0.0f32; 8]; 8];
+    for (o, c) in out.iter_mut().zip(cols) {
+        _mm256_storeu_ps(o.as_mut_ptr(), c);
     }
     out
 }
