@@ -26,7 +26,7 @@
 use crate::neighbours::CellGrid;
 use crate::pair_buffer::{fluid_run, scan, Neighbours, RowTrim, CAP, L};
 #[cfg(target_arch = "x86_64")]
-use crate::pair_buffer::{Avx2Half, PACK8};
+use crate::pair_buffer::{load8_avx2, Avx2Half, PACK8};
 
 /// Capacity of a group's candidate list; a group with more falls back to per-particle scans.
 pub(crate) const GROUP_CAP: usize = 2048;
@@ -172,17 +172,8 @@ impl GroupCandidates {
     unsafe fn box_batch_avx2(&mut self, g: &CellGrid, r: &BoxRow, b: usize, count: usize) {
         use std::arch::x86_64::*;
         let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-        let (px, py, pz, pc) = (g.posc.x.as_ptr().add(b), g.posc.y.as_ptr().add(b), g.posc.z.as_ptr().add(b), g.cell.as_ptr().add(b) as *const i32);
-        // Masked loads only for a short batch at the very end of the arrays (they cost several
-        // times a plain load on some CPUs, AMD Zen 1 among them); the lanes past `count` are
-        // dropped from `keep` below.
-        let len = g.posc.x.len().min(g.posc.y.len()).min(g.posc.z.len()).min(g.cell.len());
-        let (x, y, z, cb) = if b + 8 <= len {
-            (_mm256_loadu_ps(px), _mm256_loadu_ps(py), _mm256_loadu_ps(pz), _mm256_loadu_si256(pc as *const __m256i))
-        } else {
-            let live = _mm256_cmpgt_epi32(_mm256_set1_epi32(count as i32), lanes);
-            (_mm256_maskload_ps(px, live), _mm256_maskload_ps(py, live), _mm256_maskload_ps(pz, live), _mm256_maskload_epi32(pc, live))
-        };
+        // The lanes past `count` are dropped from `keep` below.
+        let (x, y, z, cb) = load8_avx2(&g.posc.x, &g.posc.y, &g.posc.z, &g.cell, b, count);
         let tx = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_sub_epi32(_mm256_set1_epi32(r.base as i32), cb)), _mm256_set1_ps(r.cs));
         let (ty, tz) = (_mm256_set1_ps(r.ty), _mm256_set1_ps(r.tz));
         let p = [_mm256_sub_ps(x, tx), _mm256_add_ps(y, ty), _mm256_add_ps(z, tz)];

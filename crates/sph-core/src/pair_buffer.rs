@@ -292,10 +292,10 @@ impl Neighbours {
     }
 
     /// [`Neighbours::scan_scalar`] 8 candidates at a time (two halves of the ≤ 16): loads
-    /// (masked for a partial half at the end of the arrays), the same arithmetic in the same order (no FMA, so the same
-    /// bits), a compare whose sign mask picks a row of [`PACK8`], and one permute per stream that
-    /// moves the kept lanes to the front, in order, before a whole-vector store. A full batch
-    /// computes both halves before storing either, so that their work overlaps.
+    /// ([`load8_avx2`] for a partial half), the same arithmetic in the same order (no FMA, so the
+    /// same bits), a compare whose sign mask picks a row of [`PACK8`], and one permute per stream
+    /// that moves the kept lanes to the front, in order, before a whole-vector store. A full
+    /// batch computes both halves before storing either, so that their work overlaps.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma,popcnt")]
     #[inline]
@@ -330,31 +330,12 @@ impl Neighbours {
             self.push_avx2(hi, _mm256_add_epi32(_mm256_set1_epi32(q as i32), lanes));
             return;
         }
-        let len = r.x.len().min(r.y.len()).min(r.z.len()).min(r.cell.len());
         let mut done = 0;
         while done < count {
             let m = (count - done).min(8);
             let q = b + done;
-            // Masked loads only at the very end of the arrays (they cost several times a plain
-            // load on some CPUs, AMD Zen 1 among them); the lanes past `m` are dropped.
-            let half = if q + 8 <= len {
-                v.half(
-                    _mm256_loadu_ps(px.add(q)),
-                    _mm256_loadu_ps(py.add(q)),
-                    _mm256_loadu_ps(pz.add(q)),
-                    _mm256_loadu_si256(pc.add(q) as *const __m256i),
-                    (1u32 << m) - 1,
-                )
-            } else {
-                let live = _mm256_cmpgt_epi32(_mm256_set1_epi32(m as i32), lanes);
-                v.half(
-                    _mm256_maskload_ps(px.add(q), live),
-                    _mm256_maskload_ps(py.add(q), live),
-                    _mm256_maskload_ps(pz.add(q), live),
-                    _mm256_maskload_epi32(pc.add(q), live),
-                    (1u32 << m) - 1,
-                )
-            };
+            let (x, y, z, cell) = load8_avx2(r.x, r.y, r.z, r.cell, q, m);
+            let half = v.half(x, y, z, cell, (1u32 << m) - 1);
             self.push_avx2(half, _mm256_add_epi32(_mm256_set1_epi32(q as i32), lanes));
             done += 8;
         }
@@ -403,6 +384,34 @@ struct Avx2Row {
     cs: std::arch::x86_64::__m256,
     base: std::arch::x86_64::__m256i,
     support2: std::arch::x86_64::__m256,
+}
+
+/// The positions and cells of the eight candidates `q..q + 8`, with AVX2: plain loads, or, for a
+/// batch that would read past the end of the arrays, masked ones (the lanes from `count` on are
+/// zero). Masked loads cost several times a plain load on some CPUs (AMD Zen 1 among them), so
+/// only the very end of the arrays takes them; the caller drops the lanes past `count`.
+///
+/// # Safety
+/// `q + count` must not exceed the arrays' length, `count` ≤ 8; the CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+pub(crate) unsafe fn load8_avx2(
+    x: &[f32],
+    y: &[f32],
+    z: &[f32],
+    cell: &[u32],
+    q: usize,
+    count: usize,
+) -> (std::arch::x86_64::__m256, std::arch::x86_64::__m256, std::arch::x86_64::__m256, std::arch::x86_64::__m256i) {
+    use std::arch::x86_64::*;
+    let (px, py, pz, pc) = (x.as_ptr().add(q), y.as_ptr().add(q), z.as_ptr().add(q), cell.as_ptr().add(q) as *const i32);
+    if q + 8 <= x.len().min(y.len()).min(z.len()).min(cell.len()) {
+        (_mm256_loadu_ps(px), _mm256_loadu_ps(py), _mm256_loadu_ps(pz), _mm256_loadu_si256(pc as *const __m256i))
+    } else {
+        let live = _mm256_cmpgt_epi32(_mm256_set1_epi32(count as i32), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+        (_mm256_maskload_ps(px, live), _mm256_maskload_ps(py, live), _mm256_maskload_ps(pz, live), _mm256_maskload_epi32(pc, live))
+    }
 }
 
 /// Eight candidates' r_ab and which of them to keep (bit j for lane j).
