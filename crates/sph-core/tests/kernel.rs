@@ -57,3 +57,26 @@ fn compact_support_and_peak() {
     assert!(k.grad_factor((2.0 * h) as f32).abs() < 1e-3);
     assert!(k.grad_factor(h as f32) < 0.0, "W decreases with r");
 }
+
+#[test]
+fn w_and_grad_factor_are_the_single_evaluations_bit_for_bit() {
+    // Every f32 r from 0 to past the support, at several h and in both dimensions: the shared
+    // evaluation the mDBC ghost pass uses gives exactly W(r) and F(r).
+    for dim in [Dim::Two, Dim::Three] {
+        for h in [0.001f64, 0.0173, 0.026, 0.35] {
+            let k = Wendland::new(h, dim);
+            let (mut r, end) = (0.0f32, (2.2 * h) as f32);
+            let step = end / 300_000.0;
+            let mut n = 0;
+            while r <= end {
+                let (w, f) = k.w_and_grad_factor(r);
+                assert_eq!(w.to_bits(), k.w(r).to_bits(), "W at r = {r}, h = {h}");
+                assert_eq!(f.to_bits(), k.grad_factor(r).to_bits(), "F at r = {r}, h = {h}");
+                // The next f32s after r, then a stride: neighbouring roundings and the whole range.
+                r = if n % 64 < 8 { f32::from_bits(r.to_bits() + 1) } else { r + step };
+                n += 1;
+            }
+            assert!(n > 300_000);
+        }
+    }
+}

@@ -365,8 +365,7 @@ impl<const VEL: bool> PairPass for GhostPass<'_, '_, VEL> {
                 // SAFETY: f is a particle of this stage.
                 let rho_f = unsafe { *rho.as_ptr().offset(f) };
                 let r = (rx * rx + ry * ry + rz * rz).sqrt();
-                let w = c.kernel.w(r);
-                let fr = c.kernel.grad_factor(r);
+                let (w, fr) = c.kernel.w_and_grad_factor(r);
                 let vol = c.mass / rho_f;
                 let (vw, vf) = (vol * w, vol * fr);
                 let mf = c.mass * fr;
@@ -464,14 +463,11 @@ fn ghost_sums<const SCAN: u8>(c: &MdbcConstants, inp: &MdbcInput, b: usize, slip
 fn ghost_finish<const VEL: bool>(lanes: &Lanes, inp: &MdbcInput, b: usize, g: &Ghost) -> GhostSums {
     let pose = &inp.poses[inp.particles.object[b] as usize];
     let x = inp.particles.pos.get(b);
-    // Each sum in f64, over the lanes in order from −0 (as `Iterator::sum` adds), all of them
-    // side by side rather than one after the other; without `VEL`, the last three are not summed.
+    // Each sum in f64 ([`lane_sum`]); without `VEL`, the last three are not summed.
     let used = if VEL { 20 } else { 17 };
-    let mut t = [-0.0f64; 20];
-    for j in 0..L {
-        for (ti, si) in t[..used].iter_mut().zip(&lanes.s) {
-            *ti += si[j] as f64;
-        }
+    let mut t = [0.0f64; 20];
+    for (ti, si) in t[..used].iter_mut().zip(&lanes.s) {
+        *ti = lane_sum(si);
     }
     let sum = |i: usize| t[i];
     let mut out = GhostSums { ghost: g.ghost, normal: g.normal, ..Default::default() };
@@ -495,6 +491,37 @@ fn ghost_finish<const VEL: bool>(lanes: &Lanes, inp: &MdbcInput, b: usize, g: &G
     out
 }
 
+/// The f64 sum of one sum's sixteen lanes, as a tree over lane pairs: ((p0 + p1) + (p2 + p3)) +
+/// ((p4 + p5) + (p6 + p7)), p_k the lanes 2k and 2k + 1 side by side, then the two sides. An f64
+/// sum of sixteen f32 values is exact, whatever the order, unless their magnitudes span more than
+/// 2²⁵ (24-bit significands, 4 bits of carry, 53 bits), so the order rarely shows. Written with
+/// SSE2 (part of x86-64): the compiler vectorises a plain loop across the sums instead, one
+/// load per lane.
+#[inline(always)]
+fn lane_sum(s: &[f32; L]) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_add_pd, _mm_cvtps_pd, _mm_cvtsd_f64, _mm_loadu_ps, _mm_movehl_ps, _mm_unpackhi_pd};
+        // SAFETY: SSE2 is part of x86-64; the loads read s[4q .. 4q + 4] for q < 4.
+        unsafe {
+            let quad = |q: usize| {
+                let x = _mm_loadu_ps(s.as_ptr().add(4 * q));
+                (_mm_cvtps_pd(x), _mm_cvtps_pd(_mm_movehl_ps(x, x)))
+            };
+            let ((p0, p1), (p2, p3), (p4, p5), (p6, p7)) = (quad(0), quad(1), quad(2), quad(3));
+            let v = _mm_add_pd(_mm_add_pd(_mm_add_pd(p0, p1), _mm_add_pd(p2, p3)), _mm_add_pd(_mm_add_pd(p4, p5), _mm_add_pd(p6, p7)));
+            _mm_cvtsd_f64(v) + _mm_cvtsd_f64(_mm_unpackhi_pd(v, v))
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let p = |k: usize| [s[2 * k] as f64, s[2 * k + 1] as f64];
+        let add = |a: [f64; 2], b: [f64; 2]| [a[0] + b[0], a[1] + b[1]];
+        let v = add(add(add(p(0), p(1)), add(p(2), p(3))), add(add(p(4), p(5)), add(p(6), p(7))));
+        v[0] + v[1]
+    }
+}
+
 /// The pass's decision for one particle.
 struct Resolved {
     rho: f32,
@@ -513,12 +540,13 @@ fn resolve(c: &MdbcConstants, slip: Slip, s: &GhostSums) -> Resolved {
     }
     let shepard = s.b[0] / vw;
     // The 3×3 (x, z) system in 2D, the 4×4 one in 3D.
-    let solved = if c.dim == Dim::Two { solve(&s.a, &s.b, [0, 1, 3]) } else { solve(&s.a, &s.b, [0, 1, 2, 3]) };
+    let (xz, xyz) = ([0, 1, 3], [0, 1, 2, 3]);
     let to_particle = s.ghost.map(|g| -g);
     match slip {
         Slip::Vel0 => {
+            let solved = if c.dim == Dim::Two { solve_rhs(&s.a, &s.b, xz) } else { solve_rhs(&s.a, &s.b, xyz) };
             let (rho, first) = match solved {
-                Some((u, det, _)) if det.abs() >= DET_LIMIT => {
+                Some((u, det)) if det.abs() >= DET_LIMIT => {
                     let grad = [u[1], u[2], u[3]];
                     (u[0] + grad[0] * to_particle[0] + grad[1] * to_particle[1] + grad[2] * to_particle[2], true)
                 }
@@ -527,6 +555,7 @@ fn resolve(c: &MdbcConstants, slip: Slip, s: &GhostSums) -> Resolved {
             Resolved { rho: rho as f32, vel: wall, on: true, first_order: first }
         }
         Slip::NoSlip | Slip::FreeSlip => {
+            let solved = if c.dim == Dim::Two { solve(&s.a, &s.b, xz) } else { solve(&s.a, &s.b, xyz) };
             let (rho_g, first) = match solved {
                 Some((u, det, cond)) if vw >= SHEPARD_LIMIT && det.abs() >= DET_LIMIT && cond * c.dp * c.dp <= COND_LIMIT => (u[0], true),
                 _ => (shepard.max(c.rho0), false),
@@ -554,6 +583,7 @@ fn resolve(c: &MdbcConstants, slip: Slip, s: &GhostSums) -> Resolved {
 /// ‖A‖∞·‖A⁻¹‖∞; `None` when singular. `N`, the size, is a constant so that the loops unroll.
 fn solve<const N: usize>(a: &[[f64; 4]; 4], b: &[f64; 4], idx: [usize; N]) -> Option<([f64; 4], f64, f64)> {
     let n = N;
+    // [A | I]: the elimination leaves A⁻¹ on the right.
     let mut m = [[0.0f64; 8]; 4];
     for (i, &ri) in idx.iter().enumerate() {
         for (j, &cj) in idx.iter().enumerate() {
@@ -562,6 +592,41 @@ fn solve<const N: usize>(a: &[[f64; 4]; 4], b: &[f64; 4], idx: [usize; N]) -> Op
         m[i][n + i] = 1.0;
     }
     let norm_a = (0..n).map(|i| (0..n).map(|j| m[i][j].abs()).sum::<f64>()).fold(0.0, f64::max);
+    let det = eliminate::<N>(&mut m, 2 * n)?;
+    let norm_inv = (0..n).map(|i| (0..n).map(|j| m[i][n + j].abs()).sum::<f64>()).fold(0.0, f64::max);
+    let mut u = [0.0; 4];
+    for (i, &ri) in idx.iter().enumerate() {
+        u[ri] = (0..n).map(|j| m[i][n + j] * b[idx[j]]).sum();
+    }
+    Some((u, det, norm_a * norm_inv))
+}
+
+/// As [`solve`], u and det only (no inverse, no condition number): the elimination carries b
+/// instead of the identity, under half the row operations in 3D. For mode `Vel0`, which reads
+/// neither.
+fn solve_rhs<const N: usize>(a: &[[f64; 4]; 4], b: &[f64; 4], idx: [usize; N]) -> Option<([f64; 4], f64)> {
+    let n = N;
+    // [A | b]: the elimination leaves u on the right.
+    let mut m = [[0.0f64; 8]; 4];
+    for (i, &ri) in idx.iter().enumerate() {
+        for (j, &cj) in idx.iter().enumerate() {
+            m[i][j] = a[ri][cj];
+        }
+        m[i][n] = b[ri];
+    }
+    let det = eliminate::<N>(&mut m, n + 1)?;
+    let mut u = [0.0; 4];
+    for (i, &ri) in idx.iter().enumerate() {
+        u[ri] = m[i][n];
+    }
+    Some((u, det))
+}
+
+/// Gauss–Jordan elimination with partial pivoting of the N × N left block of `m`, the row
+/// operations carried over its first `width` columns; returns det, `None` when singular.
+#[inline(always)]
+fn eliminate<const N: usize>(m: &mut [[f64; 8]; 4], width: usize) -> Option<f64> {
+    let n = N;
     let mut det = 1.0;
     for col in 0..n {
         let piv = (col..n).max_by(|&x, &y| m[x][col].abs().total_cmp(&m[y][col].abs()))?;
@@ -574,33 +639,28 @@ fn solve<const N: usize>(a: &[[f64; 4]; 4], b: &[f64; 4], idx: [usize; N]) -> Op
         }
         let d = m[col][col];
         det *= d;
-        // Columns up to `col` of the left half are never read again (they would become the
+        // Columns up to `col` of the left block are never read again (they would become the
         // identity's), so the row operations start after it.
-        for j in col + 1..2 * n {
+        for j in col + 1..width {
             m[col][j] /= d;
         }
         for row in 0..n {
             if row != col {
                 let f = m[row][col];
                 if f != 0.0 {
-                    for j in col + 1..2 * n {
+                    for j in col + 1..width {
                         m[row][j] -= f * m[col][j];
                     }
                 }
             }
         }
     }
-    let norm_inv = (0..n).map(|i| (0..n).map(|j| m[i][n + j].abs()).sum::<f64>()).fold(0.0, f64::max);
-    let mut u = [0.0; 4];
-    for (i, &ri) in idx.iter().enumerate() {
-        u[ri] = (0..n).map(|j| m[i][n + j] * b[idx[j]]).sum();
-    }
-    Some((u, det, norm_a * norm_inv))
+    Some(det)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::solve;
+    use super::{solve, solve_rhs};
 
     /// Determinant by cofactor expansion along the first row (n ≤ 4).
     fn det(m: &[Vec<f64>]) -> f64 {
@@ -665,6 +725,13 @@ mod tests {
                     (0..n).map(|i| (0..n).map(|j| if (i + j) % 2 == 0 { 1.0 } else { -1.0 } * det(&minor(&sub, j, i)) / d).collect()).collect();
                 let want = norm_inf(&sub) * norm_inf(&inv);
                 assert!((cond - want).abs() <= 1e-8 * want, "case {case}: condition {cond} against {want}");
+                // Without the inverse: the same det (the same elimination) and u to rounding.
+                let (u2, det2) = if n == 4 { solve_rhs(&a, &b, [0, 1, 2, 3]) } else { solve_rhs(&a, &b, [0, 1, 3]) }.expect("a regular system");
+                assert_eq!(det2.to_bits(), det_got.to_bits(), "case {case}: det");
+                let umax = u.iter().map(|v| v.abs()).fold(0.0, f64::max);
+                for k in 0..4 {
+                    assert!((u2[k] - u[k]).abs() <= 1e-12 * cond * (1.0 + umax), "case {case}: u[{k}] {} against {}", u2[k], u[k]);
+                }
             }
         }
         let mut singular = [[1.0; 4]; 4];
@@ -673,5 +740,6 @@ mod tests {
             row[2] = 0.0;
         }
         assert!(solve(&singular, &[1.0; 4], [0, 1, 2, 3]).is_none());
+        assert!(solve_rhs(&singular, &[1.0; 4], [0, 1, 2, 3]).is_none());
     }
 }

@@ -42,4 +42,15 @@ impl Wendland {
         let t = (1.0 - 0.5 * r * self.inv_h).max(0.0);
         self.grad_coef * t * t * t
     }
+
+    /// W(r) and F(r) from one (1 − q/2): the same bits as [`Self::w`] and
+    /// [`Self::grad_factor`] (0.5·(r/h) and (0.5·r)/h round to the same number, halving being
+    /// exact), for a pass that needs both.
+    #[inline(always)]
+    pub fn w_and_grad_factor(&self, r: f32) -> (f32, f32) {
+        let q = r * self.inv_h;
+        let t = (1.0 - 0.5 * q).max(0.0);
+        let t2 = t * t;
+        (self.alpha_d * t2 * t2 * (2.0 * q + 1.0), self.grad_coef * t * t * t)
+    }
 }
