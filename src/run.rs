@@ -135,7 +135,8 @@ impl RunSummary {
 #[derive(Debug)]
 pub struct RunFailure {
     pub error: RunError,
-    pub summary: Option<RunSummary>,
+    /// Boxed: a summary is large, and every `Result` of a run carries room for its error.
+    pub summary: Option<Box<RunSummary>>,
 }
 
 impl std::fmt::Display for RunFailure {
@@ -498,7 +499,7 @@ impl Loop {
     }
 
     fn fail(&self, error: RunError) -> RunFailure {
-        RunFailure { error, summary: Some(self.summary()) }
+        RunFailure { error, summary: Some(Box::new(self.summary())) }
     }
 }
 

@@ -18,8 +18,8 @@ fn read_csv(name: &str) -> Vec<(f64, f64)> {
 fn dambreak_front_matches_references() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/dambreak-2d.toml");
     let mut case = Case::from_path(&path).unwrap();
-    let l = 0.146;
-    let t_scale = (2.0 * 9.81 / l as f64).sqrt();
+    let l: f64 = 0.146;
+    let t_scale = (2.0 * 9.81 / l).sqrt();
     case.set_t_end(2.6 / t_scale, "test").unwrap();
     let mut built = case.build().unwrap();
     let dp = case.file.dp;
@@ -27,7 +27,7 @@ fn dambreak_front_matches_references() {
     let mut front = vec![(0.0, 1.0)];
     while sim.time() < 2.6 / t_scale {
         sim.step().unwrap();
-        if sim.stats().steps % 50 == 0 {
+        if sim.stats().steps.is_multiple_of(50) {
             let p = sim.particles();
             let x = (0..p.len()).filter(|&i| p.kind[i] == ParticleKind::Fluid).map(|i| p.pos.x[i]).fold(f64::MIN, f64::max);
             front.push((sim.time() * t_scale, (x + 0.5 * dp) / l));

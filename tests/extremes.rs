@@ -75,7 +75,7 @@ fn stable(text: &str, t_end: f64, slack: f64) -> Simulation {
     let mut worst: f64 = 0.0;
     while sim.time() < t_end {
         sim.step().unwrap_or_else(|e| panic!("stopped at t = {}: {e}", sim.time()));
-        if sim.stats().steps % 100 == 0 {
+        if sim.stats().steps.is_multiple_of(100) {
             let (e, m) = fluid_energy(&sim);
             worst = worst.max((e - e0) / e0.abs());
             assert!((m - m0).abs() <= 1e-9 * m0, "fluid mass {m} vs {m0}");

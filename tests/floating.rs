@@ -78,7 +78,7 @@ fn run(text: &str, t_end: f64) -> Vec<(f64, f64, f64, f64)> {
     let mut out = Vec::new();
     while sim.time() < t_end {
         sim.step().unwrap();
-        if sim.stats().steps % 10 == 0 {
+        if sim.stats().steps.is_multiple_of(10) {
             sim.refresh().unwrap();
             let level = sample_gauges(&sim, &gauges)[0][0];
             let pose = sim.poses()[body];
@@ -249,11 +249,11 @@ fn both_pair_schemes_give_a_floating_box_the_same_rates() {
     let rmax = base.arc.iter().fold(0.0f32, |m, v| m.max(v.abs()));
     let fmax = floating.iter().map(|&i| base.ace.x[i].abs().max(base.ace.z[i].abs())).fold(0.0f32, f32::max);
     assert!(floating.len() > 20 && fmax > 1.0, "the box is pushed by the fluid ({} particles, {fmax} m/s²)", floating.len());
-    for i in 0..kind.len() {
+    for (i, k) in kind.iter().enumerate() {
         for (a, b) in [(r.ace.x[i], base.ace.x[i]), (r.ace.z[i], base.ace.z[i])] {
-            assert!((a - b).abs() <= 2e-5 * amax, "particle {i} ({:?}): ace {a} vs {b}", kind[i]);
+            assert!((a - b).abs() <= 2e-5 * amax, "particle {i} ({k:?}): ace {a} vs {b}");
         }
-        assert!((r.arc[i] - base.arc[i]).abs() <= 2e-5 * rmax, "particle {i} ({:?}): arc {} vs {}", kind[i], r.arc[i], base.arc[i]);
+        assert!((r.arc[i] - base.arc[i]).abs() <= 2e-5 * rmax, "particle {i} ({k:?}): arc {} vs {}", r.arc[i], base.arc[i]);
         assert!((r.visc_dt[i] - base.visc_dt[i]).abs() <= 1e-5 * base.visc_dt[i].abs().max(1.0), "particle {i}: visc_dt");
     }
     let force = |rt: &debris_sph::sph_core::interaction::Rates| floating.iter().map(|&i| rt.ace.z[i] as f64).sum::<f64>();

@@ -208,7 +208,7 @@ fn gauges_read_on_the_gpu_match_the_cpu_gauges_on_the_same_state() {
         };
         let (mut g, mut built) = stepper(&c);
         let (mut quiet, mut quiet_mirror) = stepper(&c);
-        let mut worst = vec![0.0f64; 6];
+        let mut worst = [0.0f64; 6];
         for round in 0..3 {
             for _ in 0..60 {
                 g.step(&mut built.simulation).unwrap();

@@ -23,8 +23,8 @@ fn percentiles() -> Vec<[f64; 4]> {
 
 #[test]
 fn lobovsky_sensor_2_arrival_and_pressure_after_impact() {
-    let (h, g) = (0.3, 9.81);
-    let t_ref = (h / g as f64).sqrt();
+    let (h, g): (f64, f64) = (0.3, 9.81);
+    let t_ref = (h / g).sqrt();
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/lobovsky-2d.toml");
     let mut case = Case::from_path(&path).unwrap();
     case.set_dp(h / 40.0, "test").unwrap();

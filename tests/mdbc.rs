@@ -95,7 +95,7 @@ fn run_still_tank(text: &str, settle: f64, sensor_area: f64) -> StillTank {
     let (mut sensor, mut probe_sum, mut n, mut drift): (f64, f64, usize, f64) = (0.0, 0.0, 0, 0.0);
     while sim.time() < t_end {
         sim.step().unwrap();
-        if sim.stats().steps % 25 == 0 {
+        if sim.stats().steps.is_multiple_of(25) {
             sim.refresh().unwrap();
             let s = sample_gauges(&sim, &gauges);
             drift = drift.max((s[ih][0] - h0).abs() / dp);
@@ -180,8 +180,8 @@ fn mdbc_still_tank_3d() {
 fn gap_under_a_dam_break_surge_dbc_and_mdbc() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/dambreak-2d.toml");
     let base = std::fs::read_to_string(path).unwrap();
-    let l = 0.146;
-    let t = 2.0 / (2.0 * 9.81 / l as f64).sqrt();
+    let l: f64 = 0.146;
+    let t = 2.0 / (2.0 * 9.81 / l).sqrt();
     let mut gaps = Vec::new();
     for bc in ["dbc", "mdbc"] {
         let text = base.replace("delta = 0.1\n", &format!("delta = 0.1\nboundary = \"{bc}\"\n"));

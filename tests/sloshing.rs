@@ -23,7 +23,7 @@ fn sloshing_tank_keeps_its_water_and_hits_sensor_1_on_time() {
     let (mut peak, mut t_peak) = (0.0f64, 0.0);
     while sim.time() < 2.55 {
         sim.step().unwrap();
-        if sim.stats().steps % 5 != 0 {
+        if !sim.stats().steps.is_multiple_of(5) {
             continue;
         }
         // Every fluid particle inside the tank, in the tank's own frame.

@@ -58,7 +58,7 @@ fn settle(text: &str, label: &str) {
     let mut samples = Vec::new();
     while sim.time() < 1.0 {
         sim.step().unwrap();
-        if sim.time() > 0.5 && sim.stats().steps % 20 == 0 {
+        if sim.time() > 0.5 && sim.stats().steps.is_multiple_of(20) {
             sim.refresh().unwrap();
             samples.push(sample_gauges(&sim, &gauges));
         }

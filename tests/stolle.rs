@@ -38,7 +38,7 @@ fn the_container_is_carried_downstream_and_stays_in_the_flume() {
     let mut track = Vec::new();
     while sim.time() < 1.6 {
         sim.step().unwrap();
-        if sim.stats().steps % 50 == 0 {
+        if sim.stats().steps.is_multiple_of(50) {
             sim.refresh().unwrap();
             wg2_max = wg2_max.max(debris_sph::run::sample_gauges(&sim, &gauges)[wg2][1]);
         }

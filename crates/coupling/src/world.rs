@@ -182,8 +182,7 @@ fn arr(v: V) -> [f64; 3] {
 
 impl RigidBodies {
     pub fn new(spec: WorldSpec) -> Result<Self, String> {
-        let mut world = PhysicsWorld::default();
-        world.gravity = v3(spec.gravity);
+        let mut world = PhysicsWorld { gravity: v3(spec.gravity), ..Default::default() };
         let ip = &mut world.integration_parameters;
         ip.normalized_max_linear_velocity = 1.0e6;
         ip.contact_recycling = false;

@@ -508,8 +508,12 @@ pub(crate) mod tests {
         (*state >> 11) as f64 / (1u64 << 53) as f64
     }
 
+    /// What a scan gave: the pairs checked against brute force, and every kept entry (index, the
+    /// bits of r) in buffer order.
+    type Scanned = (usize, Vec<(u32, [u32; 3])>);
+
     /// The pairs checked against brute force, and every kept entry in buffer order.
-    fn run<const FLUID: bool, const SCAN: u8>(g: &CellGrid, pos: &Soa3<f64>, kind: &[ParticleKind], support: f64) -> (usize, Vec<(u32, [u32; 3])>) {
+    fn run<const FLUID: bool, const SCAN: u8>(g: &CellGrid, pos: &Soa3<f64>, kind: &[ParticleKind], support: f64) -> Scanned {
         let mut nb = Neighbours::new();
         let mut checked = 0;
         let mut order = Vec::new();
@@ -598,7 +602,7 @@ pub(crate) mod tests {
         if simd::level() >= SimdLevel::Avx2 {
             // SAFETY: the CPU has AVX2 and POPCNT (detected).
             #[target_feature(enable = "avx2,fma,popcnt")]
-            unsafe fn both(g: &CellGrid, s: &Soa3<f64>, k: &[ParticleKind], support: f64) -> [(usize, Vec<(u32, [u32; 3])>); 2] {
+            unsafe fn both(g: &CellGrid, s: &Soa3<f64>, k: &[ParticleKind], support: f64) -> [Scanned; 2] {
                 [run::<false, { scan::AVX2 }>(g, s, k, support), run::<true, { scan::AVX2 }>(g, s, k, support)]
             }
             let [a2, f2] = unsafe { both(&g, &sorted, &sorted_kind, support) };

@@ -69,7 +69,7 @@ mod tests {
         let lat = Lattice { dp: 0.01, dim: Dim::Three };
         assert_eq!(lat.snap(0.125), 13);
         assert_eq!(lat.snap(1e300), 1 << 53);
-        assert_eq!(lat.snap(-9.223372036854775808e18), -(1 << 53));
+        assert_eq!(lat.snap(i64::MIN as f64), -(1 << 53));
         let b = lat.voxel_box([-1e300, 0.0, 0.0], [1e300, 0.1, 0.1]);
         // hi − lo and a few layers more stay far from i64's range.
         assert_eq!(b.hi[0].checked_sub(b.lo[0]).and_then(|d| d.checked_add(10)), Some((1 << 54) + 10));

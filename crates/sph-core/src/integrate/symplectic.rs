@@ -40,6 +40,7 @@ const MIN_LEN: usize = 4096;
 const TASK: usize = 4096;
 
 /// The predictor over dt/2 from the rates at n. Writes the watchdog flags into `flags`.
+#[allow(clippy::too_many_arguments)]
 pub fn predictor(c: &UpdateConstants, lim: &Limits, p: &mut Particles, r: &Rates, st: &mut SymplecticState, dt: f64, codes: &[f32], flags: &mut [u8]) {
     st.pos_pre.copy_from(&p.pos);
     st.vel_pre.copy_from(&p.vel);
