@@ -60,8 +60,8 @@ fn compact_support_and_peak() {
 
 #[test]
 fn w_and_grad_factor_are_the_single_evaluations_bit_for_bit() {
-    // Every f32 r from 0 to past the support, at several h and in both dimensions: the shared
-    // evaluation the mDBC ghost pass uses gives exactly W(r) and F(r).
+    // r from 0 to past the support, runs of neighbouring f32s between strides, at several h and
+    // in both dimensions: the shared evaluation the mDBC ghost pass uses gives exactly W(r), F(r).
     for dim in [Dim::Two, Dim::Three] {
         for h in [0.001f64, 0.0173, 0.026, 0.35] {
             let k = Wendland::new(h, dim);
