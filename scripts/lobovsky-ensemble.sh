@@ -8,12 +8,13 @@
 # gauge rate, to t = 0.615 s (t/T 3.52), one thread each, JOBS at a time (default: the number of
 # cores). The CFL change alters only the time-step sequence (by 0.1 % per k, far below the time
 # discretisation error), so the runs are the same model on the same particles; the differences
-# between them are what the flow does with a perturbation that small. Then
+# between them are what the flow does with a perturbation that small. A run that finished in OUT
+# before (its log ends with the summary) is kept, so a larger N extends an ensemble. Then
 # scripts/compare-lobovsky.py prints every run and the ensemble's medians and ranges.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 if [ $# -lt 3 ]; then
-    sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'
+    sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'
     exit 2
 fi
 dp="$1" n="$2" out="$3" jobs="${4:-$(nproc)}"
@@ -21,7 +22,13 @@ bin="${DEBRIS_SPH_BIN:-$root/target/release/debris-sph}"
 [ -x "$bin" ] || { echo "no $bin: build it with cargo build --release (or set DEBRIS_SPH_BIN)" >&2; exit 1; }
 python="${PYTHON:-$root/.venv/bin/python}"
 mkdir -p "$out"
+todo=()
 for k in $(seq 0 $((n - 1))); do
+    if [ -f "$out/k$k/lobovsky-2d-k$k.h5" ] && grep -q '^output ' "$out/k$k.log" 2>/dev/null; then
+        echo "run k$k: finished before, kept ($out/k$k)"
+        continue
+    fi
+    todo+=("$k")
     cfl=$(awk -v k="$k" 'BEGIN { printf "%.6f", 0.2 * (1 + k * 1e-3) }')
     sed -e "s/^cfl = 0\.2\b.*/cfl = $cfl/" \
         -e "s/^gauge_interval = .*/gauge_interval = 0.00005/" \
@@ -29,7 +36,7 @@ for k in $(seq 0 $((n - 1))); do
         "$root/cases/lobovsky-2d.toml" > "$out/lobovsky-2d-k$k.toml"
     grep -q "^cfl = $cfl" "$out/lobovsky-2d-k$k.toml" || { echo "could not set cfl in the case copy" >&2; exit 1; }
 done
-seq 0 $((n - 1)) | xargs -P "$jobs" -I{} sh -c \
+[ ${#todo[@]} -eq 0 ] || printf '%s\n' "${todo[@]}" | xargs -P "$jobs" -I{} sh -c \
     '"$0" run "$1/lobovsky-2d-k{}.toml" --dp "$2" --t-end 0.615 --threads 1 --no-snapshots --out "$1/k{}" > "$1/k{}.log" 2>&1 || { echo "run k{} failed: $1/k{}.log" >&2; exit 255; }' \
     "$bin" "$out" "$dp"
 files=()

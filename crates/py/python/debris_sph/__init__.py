@@ -3,7 +3,7 @@
     import debris_sph as ds
     case = ds.Case.load("cases/dambreak-2d.toml").with_(dp=0.01, time={"t_end": 0.5})
     result = ds.run(case, threads=2)
-    t, depth = result.gauges["h_reservoir"]["time"], result.gauges["h_reservoir"]["depth"]
+    t, depth = result.gauges["h_back_wall"]["time"], result.gauges["h_back_wall"]["depth"]
 
 A run releases the GIL; progress goes to a tqdm bar (if tqdm is installed) or to your callback;
 Ctrl-C stops it cleanly and leaves a readable HDF5 file. Errors from the solver arrive as
