@@ -3,10 +3,10 @@
 
     .venv/bin/python scripts/compare-lobovsky.py RUN.h5[=LABEL] [RUN.h5[=LABEL] ...] [--png plot.png [--smooth MS]]
 
-For each run: the arrival (first p > 0.5 rho g H), the raw peak and its time, and the mean
-pressure over each tenth of t/T from 2.8 to 3.5 and over the whole window, beside the
-experiments' 2.5 % / 50 % / 97.5 % curves (Lobovsky et al. 2014, 100 repeats; T = sqrt(H/g),
-H = 0.3 m). A sample without a value (the probe's kernel less than half full) is left out of
+For each run: the arrival (first p > 0.5 rho g H), the raw peak and its time, the mean pressure
+over the impact (t/T 2.55-2.65), and the mean pressure over each tenth of t/T from 2.8 to 3.5 and
+over the whole window, beside the experiments' 2.5 % / 50 % / 97.5 % curves (Lobovsky et al.
+2014, 100 repeats; T = sqrt(H/g), H = 0.3 m). A sample without a value (the probe's kernel less than half full) is left out of
 the means and counted. It prints how long the pressure stays above the top of the experiments'
 peak band around the peak (a spike of one sample, or an event a sensor would record). Also the mean
 horizontal force on the downstream wall over the window (gauge F_downstream_wall, N per metre
@@ -25,8 +25,11 @@ It also takes the statistic the experiments' band is made of: the runs resampled
 experiments' time grid and, at each instant, their median and range (the experiments give the
 median and the 2.5 % / 97.5 % points of p(t) over their repeats at each instant, and their "peak"
 is the largest value of such a curve). The median curve's peak and its window mean are then read
-as the experiments' are; an instant where a run has no value is left out of these curves. With
---png, PLOT-pointwise.png shows them against the band.
+as the experiments' are; an instant where a run has no value is left out of these curves. Over the
+impact (t/T 2.55-2.65) it gives the median curve's mean and the runs' own means beside the
+experiments' median and 2.5 % curves there: a level that a few runs already fix, where the median
+curve's peak still moves with every run added. With --png, PLOT-pointwise.png shows them against
+the band.
 """
 import csv
 import sys
@@ -41,6 +44,9 @@ H, G, RHO0 = 0.3, 9.81, 1000.0
 WALL_X = 1.61  # m, the downstream wall's surface in cases/lobovsky-2d.toml
 T = np.sqrt(H / G)
 WINDOW = (2.8, 3.5)
+# The impact: the experiments' median peak (t/T 2.599) ± 0.05 (± 8.7 ms), where their 2.5 % curve
+# stays above 1.6 rho g H; a run's mean over it does not hang on the instant of a spike.
+IMPACT = (2.55, 2.65)
 
 
 def band():
@@ -156,11 +162,12 @@ def main():
             f"{label}: arrival t/T {arrive:.3f}, peak {p[k]:.3f} at t/T {t[k]:.3f}, "
             f"mean t/T {WINDOW[0]}-{WINDOW[1]} {np.nanmean(p[w]):.3f} "
             f"(by tenths {tenths}; {missing} of {int(w.sum())} samples without a value; run to t/T {t[-1]:.2f}); "
-            f"wall force Fx mean {fx[w].mean():.1f} N/m; above the peak band's top for {1000 * T * above_top(t, p, k, top):.3f} ms around the peak"
+            f"wall force Fx mean {fx[w].mean():.1f} N/m; above the peak band's top for {1000 * T * above_top(t, p, k, top):.3f} ms around the peak; "
+            f"mean over the impact t/T {IMPACT[0]}-{IMPACT[1]} {window_means(t, p, *IMPACT):.3f}"
         )
         if corner:
             print("  " + corner)
-        by_dp.setdefault(dp, []).append((float(p[k]), float(np.nanmean(p[w])), resample(t, p, b[:, 0])))
+        by_dp.setdefault(dp, []).append((float(p[k]), float(np.nanmean(p[w])), resample(t, p, b[:, 0]), window_means(t, p, *IMPACT)))
     ensembles = {dp: v for dp, v in sorted(by_dp.items(), reverse=True) if len(v) > 1}
     peak_band = (np.nanmax(b[:, 1]), np.nanmax(b[:, 3]))
     mean_band = (window_means(b[:, 0], b[:, 1], *WINDOW), window_means(b[:, 0], b[:, 3], *WINDOW))
@@ -187,6 +194,12 @@ def main():
               f"median curve's mean t/T {WINDOW[0]}-{WINDOW[1]} {window_means(b[:, 0], med, *WINDOW):.3f} "
               f"(experiments' median {window_means(b[:, 0], b[:, 2], *WINDOW):.3f}, band {mean_band[0]:.3f}-{mean_band[1]:.3f}; "
               f"{gaps} of the window's instants where a run has no value)")
+        own = [x[3] for x in v if np.isfinite(x[3])]
+        runs_own = (f"the runs' own means {np.median(own):.3f} ({min(own):.3f} .. {max(own):.3f}), {len(own)} of {len(v)} runs with a value there"
+                    if own else "no run has a value there")
+        print(f"impact at dp = H/{H / dp:.0f}, {len(v)} runs, t/T {IMPACT[0]}-{IMPACT[1]}: median curve's mean "
+              f"{window_means(b[:, 0], med, *IMPACT):.3f} (experiments' median {window_means(b[:, 0], b[:, 2], *IMPACT):.3f}, "
+              f"their 2.5 % curve {window_means(b[:, 0], b[:, 1], *IMPACT):.3f}); {runs_own}")
     if png:
         import matplotlib
 

@@ -92,6 +92,31 @@ def test_compare_lobovsky_reports_the_run_against_the_band(tmp_path):
     wq = (on >= 2.8) & (on < 3.5) & np.isfinite(q)
     assert abs(med_mean - 0.75 * q[wq].mean()) <= 0.0015, (out, q[wq].mean())
     assert (tmp_path / "pair-pointwise.png").stat().st_size > 10_000
+    # Over the impact (t/T 2.55-2.65). This coarse run has no probe value there (its kernel fills
+    # later), and the line says so. Copies of it whose sensor reads a value at every sample,
+    # rho g H (1.5 + 0.3 sin(60 t/T)) and half of it: the median curve's mean is then 3/4 of that
+    # signal's on the grid, the runs' own means (raw samples) 1/2 and 1 of its mean, their median 3/4.
+    assert re.search(r"impact at dp = H/20, 2 runs, t/T 2\.55-2\.65: median curve's mean nan .*; no run has a value there", out), out
+    signal = 1.5 + 0.3 * np.sin(60.0 * t)
+    moved = []
+    for name, scale in (("full.h5", 1.0), ("full-half.h5", 0.5)):
+        moved.append(tmp_path / name)
+        moved[-1].write_bytes(run.read_bytes())
+        with h5py.File(moved[-1], "r+") as f:
+            f["gauges/point/sensor2/pressure"][...] = scale * signal * (1000 * 9.81 * 0.3)
+    out = subprocess.run([sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), f"{moved[0]}=a", f"{moved[1]}=b"],
+                         capture_output=True, text=True, check=True).stdout
+    imp = re.search(r"impact at dp = H/20, 2 runs, t/T 2\.55-2\.65: median curve's mean ([\d.]+) \(experiments' median 1\.8\d\d, "
+                    r"their 2\.5 % curve 1\.7\d\d\); the runs' own means ([\d.]+) \(([\d.]+) \.\. ([\d.]+)\), 2 of 2 runs with a value there", out)
+    assert imp, out
+    i_med, i_own, i_lo, i_hi = (float(x) for x in imp.groups())
+    qe = np.interp(on, t, signal)
+    wi = (on >= 2.55) & (on < 2.65)
+    raw = (t >= 2.55) & (t < 2.65)
+    assert abs(i_med - 0.75 * qe[wi].mean()) <= 0.0015, (out, qe[wi].mean())
+    m = float(signal[raw].mean())
+    assert abs(i_own - 0.75 * m) <= 0.0015 and abs(i_lo - 0.5 * m) <= 0.001 and abs(i_hi - m) <= 0.001, (out, m)
+    assert re.search(rf"a: .*; mean over the impact t/T 2\.55-2\.65 {m:.3f}", out), (out, m)
     assert "ensemble" not in re.sub(r"wrote .*", "", subprocess.run(
         [sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), f"{run}=one"], capture_output=True, text=True, check=True).stdout), \
         "one run is no ensemble"
