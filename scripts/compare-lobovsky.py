@@ -6,8 +6,8 @@
 For each run: the arrival (first p > 0.5 rho g H), the raw peak and its time, the mean pressure
 over the impact (t/T 2.55-2.65), and the mean pressure over each tenth of t/T from 2.8 to 3.5 and
 over the whole window, beside the experiments' 2.5 % / 50 % / 97.5 % curves (Lobovsky et al.
-2014, 100 repeats; T = sqrt(H/g), H = 0.3 m). A sample without a value (the probe's kernel less than half full) is left out of
-the means and counted. It prints how long the pressure stays above the top of the experiments'
+2014, 100 repeats; T = sqrt(H/g), H = 0.3 m). A sample without a value (the probe's kernel less
+than half full) is left out of the means and counted. It prints how long the pressure stays above the top of the experiments'
 peak band around the peak (a spike of one sample, or an event a sensor would record). Also the mean
 horizontal force on the downstream wall over the window (gauge F_downstream_wall, N per metre
 of width in 2D) and, from the snapshot nearest t = 0.6 s,
