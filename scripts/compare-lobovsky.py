@@ -18,9 +18,10 @@ pressure of the wall's first particle layer at z = 1-2 cm and 2-3 cm.
 With --png, plots p / (rho g H) against t/T over 2.3-3.6 with the band; --smooth plots each run's
 running mean over MS milliseconds instead of the raw samples (the printed figures stay raw).
 Given several runs at one dp (realisations of one setting, say: scripts/lobovsky-ensemble.sh), a
-line per dp sums them up: the median, smallest and largest raw peak and how many fall inside the
-experiments' peak band (the largest values of their 2.5 % and 97.5 % curves), and the same for the
-window's mean; with --png, PLOT-ensemble.png beside the plot shows them against the two bands.
+line per dp sums them up (a LABEL written GROUP/NAME puts its run in the ensemble GROUP, so that
+runs of two formulations at one dp are summed up apart): the median, smallest and largest raw
+peak and how many fall inside the experiments' peak band (the largest values of their 2.5 % and
+97.5 % curves), and the same for the window's mean; with --png, PLOT-ensemble.png beside the plot shows them against the two bands.
 It also takes the statistic the experiments' band is made of: the runs resampled on the
 experiments' time grid and, at each instant, their median and range (the experiments give the
 median and the 2.5 % / 97.5 % points of p(t) over their repeats at each instant, and their "peak"
@@ -141,7 +142,7 @@ def main():
         tenths = " ".join(f"{window_means(b[:, 0], b[:, k], lo, hi):.3f}" for lo, hi in zip(edges[:-1], edges[1:]))
         print(f"  {name:7s} {tenths}  whole {window_means(b[:, 0], b[:, k], *WINDOW):.3f}")
     top = np.nanmax(b[:, 3])
-    runs, by_dp = [], {}
+    runs, by_key = [], {}
     for a in args:
         path, _, label = a.partition("=")
         with h5py.File(path, "r") as f:
@@ -150,6 +151,7 @@ def main():
             dp = float(f["parameters"].attrs["dp"])
             fx = f["gauges/force/F_downstream_wall/force"][:, 0]
             corner = corner_flow(f, dp)
+        group = label.partition("/")[0] if "/" in label else ""
         label = label or f"dp = H/{H / dp:.0f}"
         runs.append((label, t, p))
         arrive = t[np.argmax(np.nan_to_num(p) > 0.5)]
@@ -167,8 +169,13 @@ def main():
         )
         if corner:
             print("  " + corner)
-        by_dp.setdefault(dp, []).append((float(p[k]), float(np.nanmean(p[w])), resample(t, p, b[:, 0]), window_means(t, p, *IMPACT)))
-    ensembles = {dp: v for dp, v in sorted(by_dp.items(), reverse=True) if len(v) > 1}
+        by_key.setdefault((group, dp), []).append((float(p[k]), float(np.nanmean(p[w])), resample(t, p, b[:, 0]), window_means(t, p, *IMPACT)))
+    ensembles = {key: v for key, v in sorted(by_key.items(), key=lambda kv: (-kv[0][1], kv[0][0])) if len(v) > 1}
+
+    def name(key):
+        group, dp = key
+        return f"H/{H / dp:.0f}" + (f" ({group})" if group else "")
+
     peak_band = (np.nanmax(b[:, 1]), np.nanmax(b[:, 3]))
     mean_band = (window_means(b[:, 0], b[:, 1], *WINDOW), window_means(b[:, 0], b[:, 3], *WINDOW))
 
@@ -177,17 +184,17 @@ def main():
         return (f"{name} median {np.median(v):.3f} ({min(v):.3f} .. {max(v):.3f}), "
                 f"{inside} of {len(v)} inside {lo_hi[0]:.3f}-{lo_hi[1]:.3f}")
 
-    for dp, v in ensembles.items():
-        print(f"ensemble at dp = H/{H / dp:.0f}, {len(v)} runs: " + summary("peak", [x[0] for x in v], peak_band) + "; "
+    for key, v in ensembles.items():
+        print(f"ensemble at dp = {name(key)}, {len(v)} runs: " + summary("peak", [x[0] for x in v], peak_band) + "; "
               + summary(f"mean t/T {WINDOW[0]}-{WINDOW[1]}", [x[1] for x in v], mean_band))
     # The experiments' statistic: per instant over the repeats, then the curve's peak.
     curves = {}
-    for dp, v in ensembles.items():
+    for key, v in ensembles.items():
         med, lo, hi = pointwise([x[2] for x in v])
-        curves[dp] = (med, lo, hi)
+        curves[key] = (med, lo, hi)
         k = np.nanargmax(med)
         gaps = int((~np.isfinite(med[(b[:, 0] >= WINDOW[0]) & (b[:, 0] <= WINDOW[1])])).sum())
-        print(f"pointwise at dp = H/{H / dp:.0f}, {len(v)} runs on the experiments' grid: median curve's peak {med[k]:.3f} "
+        print(f"pointwise at dp = {name(key)}, {len(v)} runs on the experiments' grid: median curve's peak {med[k]:.3f} "
               f"at t/T {b[k, 0]:.3f} (experiments' median curve {np.nanmax(b[:, 2]):.3f} at t/T {b[np.nanargmax(b[:, 2]), 0]:.3f}, "
               f"band {peak_band[0]:.3f}-{peak_band[1]:.3f}: {'inside' if peak_band[0] <= med[k] <= peak_band[1] else 'outside'}); "
               f"peaks of the smallest / largest curves {np.nanmax(lo):.3f} / {np.nanmax(hi):.3f}; "
@@ -197,7 +204,7 @@ def main():
         own = [x[3] for x in v if np.isfinite(x[3])]
         runs_own = (f"the runs' own means {np.median(own):.3f} ({min(own):.3f} .. {max(own):.3f}), {len(own)} of {len(v)} runs with a value there"
                     if own else "no run has a value there")
-        print(f"impact at dp = H/{H / dp:.0f}, {len(v)} runs, t/T {IMPACT[0]}-{IMPACT[1]}: median curve's mean "
+        print(f"impact at dp = {name(key)}, {len(v)} runs, t/T {IMPACT[0]}-{IMPACT[1]}: median curve's mean "
               f"{window_means(b[:, 0], med, *IMPACT):.3f} (experiments' median {window_means(b[:, 0], b[:, 2], *IMPACT):.3f}, "
               f"their 2.5 % curve {window_means(b[:, 0], b[:, 1], *IMPACT):.3f}); {runs_own}")
     if png:
@@ -228,7 +235,7 @@ def main():
         print(f"wrote {png}")
         if ensembles:
             fig, axes = plt.subplots(1, 2, figsize=(9, 4))
-            names = [f"H/{H / dp:.0f}" for dp in ensembles]
+            names = [name(key) for key in ensembles]
             for ax, col, band_, what in ((axes[0], 0, peak_band, "raw peak"), (axes[1], 1, mean_band, f"mean, t/T {WINDOW[0]}-{WINDOW[1]}")):
                 ax.axhspan(*band_, color="0.85", label="experiments, 2.5-97.5 %")
                 for i, v in enumerate(ensembles.values()):
@@ -246,15 +253,15 @@ def main():
             fig.savefig(ens_png, dpi=120)
             print(f"wrote {ens_png}")
             fig, axes = plt.subplots(len(curves), 1, figsize=(8, 3.2 * len(curves)), sharex=True, squeeze=False)
-            for ax, (dp, (med, lo, hi)) in zip(axes[:, 0], curves.items()):
+            for ax, (key, (med, lo, hi)) in zip(axes[:, 0], curves.items()):
                 ax.fill_between(b[:, 0], b[:, 1], b[:, 3], color="0.8", label="experiments, 2.5-97.5 % at each instant")
                 ax.plot(b[:, 0], b[:, 2], color="k", lw=1, label="experiments, median at each instant")
-                ax.fill_between(b[:, 0], lo, hi, color="tab:blue", alpha=0.25, lw=0, label=f"runs, range at each instant ({len(ensembles[dp])} runs)")
+                ax.fill_between(b[:, 0], lo, hi, color="tab:blue", alpha=0.25, lw=0, label=f"runs, range at each instant ({len(ensembles[key])} runs)")
                 ax.plot(b[:, 0], med, color="tab:blue", lw=1, label="runs, median at each instant")
                 ax.axvspan(*WINDOW, color="tab:blue", alpha=0.04)
                 ax.set_xlim(2.3, 3.6)
                 ax.set_ylim(-0.2, 3.0)
-                ax.set_ylabel(f"p / (rho g H), H/{H / dp:.0f}")
+                ax.set_ylabel(f"p / (rho g H), {name(key)}")
                 ax.legend(fontsize=7, loc="upper right")
             axes[-1, 0].set_xlabel("t / T,  T = sqrt(H/g)")
             fig.tight_layout()

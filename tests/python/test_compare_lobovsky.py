@@ -117,6 +117,19 @@ def test_compare_lobovsky_reports_the_run_against_the_band(tmp_path):
     m = float(signal[raw].mean())
     assert abs(i_own - 0.75 * m) <= 0.0015 and abs(i_lo - 0.5 * m) <= 0.001 and abs(i_hi - m) <= 0.001, (out, m)
     assert re.search(rf"a: .*; mean over the impact t/T 2\.55-2\.65 {m:.3f}", out), (out, m)
+    # Labels GROUP/NAME keep two formulations at one dp apart: one ensemble line per group.
+    out = subprocess.run([sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), f"{run}=x/a", f"{half}=x/b",
+                          f"{moved[0]}=y/a", f"{moved[1]}=y/b"], capture_output=True, text=True, check=True).stdout
+    assert re.search(r"^ensemble at dp = H/20 \(x\), 2 runs: peak median [\d.]+ \([\d.]+ \.\. [\d.]+\)", out, re.M), out
+    assert re.search(r"^ensemble at dp = H/20 \(y\), 2 runs: ", out, re.M), out
+    assert len(re.findall(r"^pointwise at dp = H/20 \([xy]\), 2 runs", out, re.M)) == 2, out
+    y = re.search(r"^impact at dp = H/20 \(y\), 2 runs, t/T 2\.55-2\.65: median curve's mean ([\d.]+) ", out, re.M)
+    assert y and float(y.group(1)) == i_med, out
+    assert "ensemble at dp = H/20," not in out, out
+    # Runs without a label are grouped by dp alone.
+    out = subprocess.run([sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), str(run), str(half)],
+                         capture_output=True, text=True, check=True).stdout
+    assert re.search(r"^ensemble at dp = H/20, 2 runs: ", out, re.M) and re.search(r"^impact at dp = H/20, 2 runs, ", out, re.M), out
     assert "ensemble" not in re.sub(r"wrote .*", "", subprocess.run(
         [sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), f"{run}=one"], capture_output=True, text=True, check=True).stdout), \
         "one run is no ensemble"
