@@ -29,7 +29,8 @@ is the largest value of such a curve). The median curve's peak and its window me
 as the experiments' are; an instant where a run has no value is left out of these curves. Over the
 impact (t/T 2.55-2.65) it gives the median curve's mean and the runs' own means beside the
 experiments' median and 2.5 % curves there: a level that a few runs already fix, where the median
-curve's peak still moves with every run added. With --png, PLOT-pointwise.png shows them against
+curve's peak still moves with every run added; with three runs or more, the smallest and largest
+peak of the median curves with one run left out. With --png, PLOT-pointwise.png shows them against
 the band.
 """
 import csv
@@ -207,6 +208,10 @@ def main():
         print(f"impact at dp = {name(key)}, {len(v)} runs, t/T {IMPACT[0]}-{IMPACT[1]}: median curve's mean "
               f"{window_means(b[:, 0], med, *IMPACT):.3f} (experiments' median {window_means(b[:, 0], b[:, 2], *IMPACT):.3f}, "
               f"their 2.5 % curve {window_means(b[:, 0], b[:, 1], *IMPACT):.3f}); {runs_own}")
+        if len(v) >= 3:
+            # How much one run moves the median curve's peak: the ensembles without run i.
+            loo = [np.nanmax(pointwise([x[2] for j, x in enumerate(v) if j != i])[0]) for i in range(len(v))]
+            print(f"leaving one run out at dp = {name(key)}, {len(v)} runs: median curve's peak {min(loo):.3f} .. {max(loo):.3f}")
     if png:
         import matplotlib
 

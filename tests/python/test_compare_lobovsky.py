@@ -126,6 +126,19 @@ def test_compare_lobovsky_reports_the_run_against_the_band(tmp_path):
     y = re.search(r"^impact at dp = H/20 \(y\), 2 runs, t/T 2\.55-2\.65: median curve's mean ([\d.]+) ", out, re.M)
     assert y and float(y.group(1)) == i_med, out
     assert "ensemble at dp = H/20," not in out, out
+    assert "leaving one run out" not in out, "two runs: no leave-one-out line"
+    # Three copies at 1, 1/2 and 3/4 of the signal: without one of them the median curve is
+    # 5/8, 7/8 or 3/4 of the signal on the grid (the median of two is their mean).
+    three = tmp_path / "full-three-quarters.h5"
+    three.write_bytes(run.read_bytes())
+    with h5py.File(three, "r+") as f:
+        f["gauges/point/sensor2/pressure"][...] = 0.75 * signal * (1000 * 9.81 * 0.3)
+    out = subprocess.run([sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), f"{moved[0]}=a", f"{moved[1]}=b", f"{three}=c"],
+                         capture_output=True, text=True, check=True).stdout
+    loo = re.search(r"^leaving one run out at dp = H/20, 3 runs: median curve's peak ([\d.]+) \.\. ([\d.]+)$", out, re.M)
+    assert loo, out
+    top_q = float(np.nanmax(qe))
+    assert abs(float(loo.group(1)) - 0.625 * top_q) <= 0.001 and abs(float(loo.group(2)) - 0.875 * top_q) <= 0.001, (out, top_q)
     # Runs without a label are grouped by dp alone.
     out = subprocess.run([sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), str(run), str(half)],
                          capture_output=True, text=True, check=True).stdout
