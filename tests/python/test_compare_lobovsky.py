@@ -94,12 +94,13 @@ def test_compare_lobovsky_reports_the_run_against_the_band(tmp_path):
     assert (tmp_path / "pair-pointwise.png").stat().st_size > 10_000
     # Over the impact (t/T 2.55-2.65). This coarse run has no probe value there (its kernel fills
     # later), and the line says so. Copies of it whose sensor reads a value at every sample,
-    # rho g H (1.5 + 0.3 sin(60 t/T)) and half of it: the median curve's mean is then 3/4 of that
-    # signal's on the grid, the runs' own means (raw samples) 1/2 and 1 of its mean, their median 3/4.
+    # rho g H (1.5 + 0.3 sin(60 t/T)) and half of it (and 3/4 of it, for the three runs below): the
+    # median curve's mean of the first two is 3/4 of that signal's on the grid, the runs' own means
+    # (raw samples) 1/2 and 1 of its mean, their median 3/4.
     assert re.search(r"impact at dp = H/20, 2 runs, t/T 2\.55-2\.65: median curve's mean nan .*; no run has a value there", out), out
     signal = 1.5 + 0.3 * np.sin(60.0 * t)
     moved = []
-    for name, scale in (("full.h5", 1.0), ("full-half.h5", 0.5)):
+    for name, scale in (("full.h5", 1.0), ("full-half.h5", 0.5), ("full-three-quarters.h5", 0.75)):
         moved.append(tmp_path / name)
         moved[-1].write_bytes(run.read_bytes())
         with h5py.File(moved[-1], "r+") as f:
@@ -129,11 +130,7 @@ def test_compare_lobovsky_reports_the_run_against_the_band(tmp_path):
     assert "leaving one run out" not in out, "two runs: no leave-one-out line"
     # Three copies at 1, 1/2 and 3/4 of the signal: without one of them the median curve is
     # 5/8, 7/8 or 3/4 of the signal on the grid (the median of two is their mean).
-    three = tmp_path / "full-three-quarters.h5"
-    three.write_bytes(run.read_bytes())
-    with h5py.File(three, "r+") as f:
-        f["gauges/point/sensor2/pressure"][...] = 0.75 * signal * (1000 * 9.81 * 0.3)
-    out = subprocess.run([sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), f"{moved[0]}=a", f"{moved[1]}=b", f"{three}=c"],
+    out = subprocess.run([sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), f"{moved[0]}=a", f"{moved[1]}=b", f"{moved[2]}=c"],
                          capture_output=True, text=True, check=True).stdout
     loo = re.search(r"^leaving one run out at dp = H/20, 3 runs: median curve's peak ([\d.]+) \.\. ([\d.]+)$", out, re.M)
     assert loo, out
