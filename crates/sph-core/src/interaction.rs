@@ -215,7 +215,12 @@ struct Sums {
     visc_dt: f32,
 }
 
-/// Particles per parallel task.
+/// Particles per parallel task. Each chunk is its own task (`with_max_len(1)`): left to itself,
+/// rayon cuts a range into about two pieces per thread and cuts further only a piece another
+/// thread steals, so in a pass whose cost varies along the sorted order (wall particles cheap,
+/// fluid dear) one thread waits on the other's last piece. From 1 to 2 threads the pass scaled
+/// 1.81–1.84× that way and 1.97–2.02× chunk by chunk (`cargo bench --bench threads`, 2-vCPU AMD
+/// EPYC Zen 5; BENCHMARKS.md); the chunks' results are the same either way.
 const CHUNK: usize = 128;
 
 /// How the pass visits the pairs. Both compute the same terms and differ only by rounding.
@@ -328,6 +333,7 @@ fn run<const DDT: u8, const VISC: u8>(level: SimdLevel, cscan: CandidateScan, c:
         .zip(out.arc.par_chunks_mut(CHUNK))
         .zip(out.visc_dt.par_chunks_mut(CHUNK))
         .enumerate()
+        .with_max_len(1)
         .for_each(|(chunk, ((((ax, ay), az), arc), vdt))| {
             let o = ChunkOut { base: chunk * CHUNK, ax, ay, az, arc, vdt };
             match level {

@@ -24,7 +24,7 @@ const CHUNK: usize = 128;
 pub fn compute_at(level: SimdLevel, c: &PairConstants, sps: &SpsConstants, inp: &InteractionInput, tau: &mut Vec<[f32; 6]>) {
     tau.resize(inp.rho.len(), [0.0; 6]);
     let level = if level > simd::level() { SimdLevel::Baseline } else { level };
-    tau.par_chunks_mut(CHUNK).enumerate().for_each(|(chunk, out)| {
+    tau.par_chunks_mut(CHUNK).enumerate().with_max_len(1).for_each(|(chunk, out)| {
         let base = chunk * CHUNK;
         match level {
             // SAFETY: `level` only names instruction sets `simd::level()` detected on this CPU.

@@ -132,7 +132,7 @@ fn run<const DDT: u8, const VISC: u8>(level: SimdLevel, c: &PairConstants, inp: 
     let chunks = scratch.bounds.len() - 1;
     scratch.windows.resize_with(chunks, Window::default);
     let (bounds, ends) = (&scratch.bounds, &scratch.ends);
-    scratch.windows.par_iter_mut().enumerate().for_each(|(k, w)| {
+    scratch.windows.par_iter_mut().enumerate().with_max_len(1).for_each(|(k, w)| {
         w.reset(bounds[k], ends[k] - bounds[k]);
         let range = bounds[k]..bounds[k + 1];
         match level {

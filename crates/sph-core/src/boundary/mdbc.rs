@@ -142,6 +142,7 @@ pub fn compute(level: SimdLevel, scan: CandidateScan, c: &MdbcConstants, inp: &M
         .zip(out.on.par_chunks_mut(CHUNK))
         .zip(out.first_order.par_chunks_mut(CHUNK))
         .enumerate()
+        .with_max_len(1)
         .for_each(|(chunk, (((((rho, vx), vy), vz), on), fo))| {
             let mut nb = Neighbours::new();
             // With the grouped scan, the ghost nodes inside the grid wait in `todo` and are

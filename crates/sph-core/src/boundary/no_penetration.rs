@@ -94,15 +94,19 @@ pub fn compute(c: &NoPenetrationConstants, inp: &NoPenetrationInput, out: &mut N
     out.dv.resize(n, [0.0; 3]);
     out.axes.resize(n, 0);
     let (dx, dy, dz) = out.dv.split_mut();
-    dx.par_chunks_mut(CHUNK).zip(dy.par_chunks_mut(CHUNK)).zip(dz.par_chunks_mut(CHUNK)).zip(out.axes.par_chunks_mut(CHUNK)).enumerate().for_each(
-        |(chunk, (((dx, dy), dz), axes))| {
+    dx.par_chunks_mut(CHUNK)
+        .zip(dy.par_chunks_mut(CHUNK))
+        .zip(dz.par_chunks_mut(CHUNK))
+        .zip(out.axes.par_chunks_mut(CHUNK))
+        .enumerate()
+        .with_max_len(1)
+        .for_each(|(chunk, (((dx, dy), dz), axes))| {
             for k in 0..axes.len() {
                 let a = chunk * CHUNK + k;
                 let (dv, bits) = if inp.particles.kind[a] == ParticleKind::Fluid { particle(c, inp, a) } else { ([0.0; 3], 0) };
                 (dx[k], dy[k], dz[k], axes[k]) = (dv[0], dv[1], dv[2], bits);
             }
-        },
-    );
+        });
 }
 
 /// The correction of fluid particle `a`.
