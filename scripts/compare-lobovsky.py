@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Compare sensor 2 of `cases/lobovsky-2d.toml` runs with the experiments' band.
 
-    .venv/bin/python scripts/compare-lobovsky.py RUN.h5[=LABEL] [RUN.h5[=LABEL] ...] [--png plot.png [--smooth MS]]
+    .venv/bin/python scripts/compare-lobovsky.py RUN.h5[=LABEL] [RUN.h5[=LABEL] ...] [--png plot.png [--smooth MS]] [--bootstrap N]
 
 For each run: the arrival (first p > 0.5 rho g H), the raw peak and its time, the mean pressure
 over the impact (t/T 2.55-2.65), and the mean pressure over each tenth of t/T from 2.8 to 3.5 and
@@ -30,8 +30,12 @@ as the experiments' are; an instant where a run has no value is left out of thes
 impact (t/T 2.55-2.65) it gives the median curve's mean and the runs' own means beside the
 experiments' median and 2.5 % curves there: a level that a few runs already fix, where the median
 curve's peak still moves with every run added; with three runs or more, the smallest and largest
-peak of the median curves with one run left out. With --png, PLOT-pointwise.png shows them against
-the band.
+peak of the median curves with one run left out, and with --bootstrap N the 2.5 / 50 / 97.5 %
+points of that peak over N ensembles drawn from the runs with replacement (seed 1, so a given list
+of runs in a given order gives the same figures) and the share of draws inside the band (the
+draws overstate the spread: a spiky run drawn twice or more holds the median). Over the impact it
+also gives the share of the median curve's instants inside, under and above the band. With
+--png, PLOT-pointwise.png shows them against the band.
 """
 import csv
 import sys
@@ -130,6 +134,11 @@ def main():
         i = args.index("--png")
         png = Path(args[i + 1])
         del args[i : i + 2]
+    draws = 0
+    if "--bootstrap" in args:
+        i = args.index("--bootstrap")
+        draws = int(args[i + 1])
+        del args[i : i + 2]
     if "--smooth" in args:
         i = args.index("--smooth")
         smooth_ms = float(args[i + 1])
@@ -205,13 +214,24 @@ def main():
         own = [x[3] for x in v if np.isfinite(x[3])]
         runs_own = (f"the runs' own means {np.median(own):.3f} ({min(own):.3f} .. {max(own):.3f}), {len(own)} of {len(v)} runs with a value there"
                     if own else "no run has a value there")
+        w = (b[:, 0] >= IMPACT[0]) & (b[:, 0] <= IMPACT[1]) & np.isfinite(med)
+        share = (lambda m: f"{100 * m.mean():.0f} %") if w.any() else (lambda m: "-")
         print(f"impact at dp = {name(key)}, {len(v)} runs, t/T {IMPACT[0]}-{IMPACT[1]}: median curve's mean "
               f"{window_means(b[:, 0], med, *IMPACT):.3f} (experiments' median {window_means(b[:, 0], b[:, 2], *IMPACT):.3f}, "
-              f"their 2.5 % curve {window_means(b[:, 0], b[:, 1], *IMPACT):.3f}); {runs_own}")
+              f"their 2.5 % curve {window_means(b[:, 0], b[:, 1], *IMPACT):.3f}); {runs_own}; "
+              f"the median curve's instants there inside the band {share((med[w] >= b[w, 1]) & (med[w] <= b[w, 3]))}, "
+              f"under it {share(med[w] < b[w, 1])}, above it {share(med[w] > b[w, 3])}")
         if len(v) >= 3:
             # How much one run moves the median curve's peak: the ensembles without run i.
             loo = [np.nanmax(pointwise([x[2] for j, x in enumerate(v) if j != i])[0]) for i in range(len(v))]
             print(f"leaving one run out at dp = {name(key)}, {len(v)} runs: median curve's peak {min(loo):.3f} .. {max(loo):.3f}")
+        if draws > 0:
+            rng = np.random.default_rng(1)
+            boot = np.array([np.nanmax(pointwise([v[j][2] for j in rng.integers(0, len(v), len(v))])[0]) for _ in range(draws)])
+            inside = 100 * np.mean((boot >= peak_band[0]) & (boot <= peak_band[1]))
+            q = np.percentile(boot, [2.5, 50, 97.5])
+            print(f"bootstrap at dp = {name(key)}, {len(v)} runs, {draws} draws: median curve's peak 2.5 / 50 / 97.5 % "
+                  f"{q[0]:.3f} / {q[1]:.3f} / {q[2]:.3f}, inside the band in {inside:.0f} % of draws")
     if png:
         import matplotlib
 

@@ -97,7 +97,8 @@ def test_compare_lobovsky_reports_the_run_against_the_band(tmp_path):
     # rho g H (1.5 + 0.3 sin(60 t/T)) and half of it (and 3/4 of it, for the three runs below): the
     # median curve's mean of the first two is 3/4 of that signal's on the grid, the runs' own means
     # (raw samples) 1/2 and 1 of its mean, their median 3/4.
-    assert re.search(r"impact at dp = H/20, 2 runs, t/T 2\.55-2\.65: median curve's mean nan .*; no run has a value there", out), out
+    assert re.search(r"impact at dp = H/20, 2 runs, t/T 2\.55-2\.65: median curve's mean nan .*; no run has a value there; "
+                     r"the median curve's instants there inside the band -, under it -, above it -", out), out
     signal = 1.5 + 0.3 * np.sin(60.0 * t)
     moved = []
     for name, scale in (("full.h5", 1.0), ("full-half.h5", 0.5), ("full-three-quarters.h5", 0.75)):
@@ -108,7 +109,9 @@ def test_compare_lobovsky_reports_the_run_against_the_band(tmp_path):
     out = subprocess.run([sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), f"{moved[0]}=a", f"{moved[1]}=b"],
                          capture_output=True, text=True, check=True).stdout
     imp = re.search(r"impact at dp = H/20, 2 runs, t/T 2\.55-2\.65: median curve's mean ([\d.]+) \(experiments' median 1\.8\d\d, "
-                    r"their 2\.5 % curve 1\.7\d\d\); the runs' own means ([\d.]+) \(([\d.]+) \.\. ([\d.]+)\), 2 of 2 runs with a value there", out)
+                    r"their 2\.5 % curve 1\.7\d\d\); the runs' own means ([\d.]+) \(([\d.]+) \.\. ([\d.]+)\), 2 of 2 runs with a value there; "
+                    # 3/4 of the signal (at most 1.35) is under the experiments' 2.5 % curve at every instant there.
+                    r"the median curve's instants there inside the band 0 %, under it 100 %, above it 0 %", out)
     assert imp, out
     i_med, i_own, i_lo, i_hi = (float(x) for x in imp.groups())
     qe = np.interp(on, t, signal)
@@ -130,12 +133,23 @@ def test_compare_lobovsky_reports_the_run_against_the_band(tmp_path):
     assert "leaving one run out" not in out, "two runs: no leave-one-out line"
     # Three copies at 1, 1/2 and 3/4 of the signal: without one of them the median curve is
     # 5/8, 7/8 or 3/4 of the signal on the grid (the median of two is their mean).
-    out = subprocess.run([sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), f"{moved[0]}=a", f"{moved[1]}=b", f"{moved[2]}=c"],
-                         capture_output=True, text=True, check=True).stdout
+    # Drawn with replacement, three runs give a median curve of 1/2, 3/4 or the whole signal with
+    # chances 7/27, 13/27 and 7/27: the draws' 2.5 / 50 / 97.5 % points are those three, and
+    # only the whole signal's peak (1.8) lies inside the band.
+    out = subprocess.run([sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), f"{moved[0]}=a", f"{moved[1]}=b", f"{moved[2]}=c",
+                          "--bootstrap", "400"], capture_output=True, text=True, check=True).stdout
     loo = re.search(r"^leaving one run out at dp = H/20, 3 runs: median curve's peak ([\d.]+) \.\. ([\d.]+)$", out, re.M)
     assert loo, out
     top_q = float(np.nanmax(qe))
     assert abs(float(loo.group(1)) - 0.625 * top_q) <= 0.001 and abs(float(loo.group(2)) - 0.875 * top_q) <= 0.001, (out, top_q)
+    boot = re.search(r"^bootstrap at dp = H/20, 3 runs, 400 draws: median curve's peak 2\.5 / 50 / 97\.5 % ([\d.]+) / ([\d.]+) / ([\d.]+), "
+                     r"inside the band in (\d+) % of draws$", out, re.M)
+    assert boot, out
+    b_lo, b_med, b_hi, b_in = (float(x) for x in boot.groups())
+    assert abs(b_lo - 0.5 * top_q) <= 0.001 and abs(b_med - 0.75 * top_q) <= 0.001 and abs(b_hi - top_q) <= 0.001, (out, top_q)
+    assert 1.771 <= top_q <= 2.032 and 15 <= b_in <= 37, (out, top_q)
+    assert "bootstrap" not in subprocess.run([sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), f"{moved[0]}=a", f"{moved[1]}=b",
+                                              f"{moved[2]}=c"], capture_output=True, text=True, check=True).stdout, "no draws unless asked"
     # Runs without a label are grouped by dp alone.
     out = subprocess.run([sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), str(run), str(half)],
                          capture_output=True, text=True, check=True).stdout
