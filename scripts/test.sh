@@ -6,6 +6,13 @@ cd "$(dirname "$0")/.."
 ./scripts/setup.sh
 # The code's layout (rustfmt.toml); skipped where the toolchain has no rustfmt.
 if cargo fmt --version >/dev/null 2>&1; then cargo fmt --all --check; else echo "rustfmt not installed: layout check skipped"; fi
+# Lints of every target, warnings as errors (the workspace's lint table in Cargo.toml); skipped
+# where the toolchain has no clippy.
+if cargo clippy --version >/dev/null 2>&1; then
+    cargo clippy --release --locked --workspace --all-targets -- -D warnings
+else
+    echo "clippy not installed: lint check skipped"
+fi
 cargo build --release --locked --workspace --all-targets
 cargo test --release --locked --workspace
 ./scripts/build-wheel.sh
