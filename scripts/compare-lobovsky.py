@@ -137,6 +137,8 @@ def main():
     draws = 0
     if "--bootstrap" in args:
         i = args.index("--bootstrap")
+        if i + 1 >= len(args) or not args[i + 1].isdigit():
+            sys.exit("--bootstrap takes the number of draws, a whole number (2000, say)")
         draws = int(args[i + 1])
         del args[i : i + 2]
     if "--smooth" in args:

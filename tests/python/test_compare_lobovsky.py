@@ -150,6 +150,9 @@ def test_compare_lobovsky_reports_the_run_against_the_band(tmp_path):
     assert 1.771 <= top_q <= 2.032 and 15 <= b_in <= 37, (out, top_q)
     assert "bootstrap" not in subprocess.run([sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), f"{moved[0]}=a", f"{moved[1]}=b",
                                               f"{moved[2]}=c"], capture_output=True, text=True, check=True).stdout, "no draws unless asked"
+    bad = subprocess.run([sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), f"{moved[0]}=a", "--bootstrap", "many"],
+                         capture_output=True, text=True)
+    assert bad.returncode != 0 and "--bootstrap takes the number of draws" in bad.stderr, (bad.returncode, bad.stderr)
     # Runs without a label are grouped by dp alone.
     out = subprocess.run([sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), str(run), str(half)],
                          capture_output=True, text=True, check=True).stdout
