@@ -7,20 +7,14 @@
 //!
 //! `cargo bench --bench mdbc` (`cargo bench --bench mdbc -- "ghost pass"` for the pass alone)
 
+#[path = "common/walls.rs"]
+mod walls;
+
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use debris_sph::case::Case;
 use sph_core::boundary::mdbc::{self, MdbcConstants, MdbcInput, MdbcResult};
 use sph_core::interaction::CandidateScan;
-use std::path::Path;
 use std::time::Duration;
-
-fn variant(layers: u32, boundary: &str, extra: &str) -> Case {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/dambreak-3d.toml");
-    let text = std::fs::read_to_string(path).unwrap();
-    let text =
-        text.replacen("layers = 1\n", &format!("layers = {layers}\n"), 1).replace("delta = 0.1\n", &format!("delta = 0.1\nboundary = \"{boundary}\"\n{extra}"));
-    Case::from_text(&text, "dambreak-3d variant").unwrap()
-}
+use walls::variant;
 
 fn step(c: &mut Criterion) {
     let mut group = c.benchmark_group("dambreak-3d walls");
