@@ -7,10 +7,11 @@
 //!
 //! `cargo bench --bench mdbc_turns` (about a minute; prints, no criterion statistics).
 
+#[path = "common/turns.rs"]
+mod turns;
 #[path = "common/walls.rs"]
 mod walls;
 
-use std::time::Instant;
 use walls::variant;
 
 fn main() {
@@ -23,16 +24,14 @@ fn main() {
     ];
     let mut sims: Vec<_> = variants.iter().map(|&(layers, boundary, extra, _)| variant(layers, boundary, extra).build().unwrap().simulation).collect();
     // The first block allocates each step's arrays; it counts for none.
-    pool.install(|| sims.iter_mut().for_each(|s| (0..10).for_each(|_| _ = s.step().unwrap())));
+    sims.iter_mut().for_each(|s| _ = turns::block(&pool, s));
     let mut wall = [0.0f64; 4];
     let mut steps = [0u64; 4];
     while sims.iter().any(|s| s.time() < 0.03) {
         for (k, sim) in sims.iter_mut().enumerate() {
-            let before = sim.stats().steps;
-            let t = Instant::now();
-            pool.install(|| (0..10).for_each(|_| _ = sim.step().unwrap()));
-            wall[k] += t.elapsed().as_secs_f64();
-            steps[k] += sim.stats().steps - before;
+            let (s, n) = turns::block(&pool, sim);
+            wall[k] += s;
+            steps[k] += n;
         }
     }
     let per_step: Vec<f64> = (0..4).map(|k| wall[k] / steps[k] as f64).collect();

@@ -8,6 +8,8 @@
 
 #[path = "common/flowing.rs"]
 mod flowing;
+#[path = "common/turns.rs"]
+mod turns;
 
 use debris_sph::case::Case;
 use flowing::flowing_dambreak;
@@ -23,16 +25,14 @@ fn main() {
     case.set_dp(0.015, "bench").unwrap();
     let mut sim = case.build().unwrap().simulation;
     // The first block allocates the step's arrays; it counts for neither pool.
-    pools[0].install(|| (0..10).for_each(|_| _ = sim.step().unwrap()));
+    turns::block(&pools[0], &mut sim);
     let mut wall = [0.0f64; 2];
     let mut steps = [0u64; 2];
     let mut k = 0;
     while sim.time() < 0.1 {
-        let before = sim.stats().steps;
-        let t = Instant::now();
-        pools[k % 2].install(|| (0..10).for_each(|_| _ = sim.step().unwrap()));
-        wall[k % 2] += t.elapsed().as_secs_f64();
-        steps[k % 2] += sim.stats().steps - before;
+        let (s, n) = turns::block(&pools[k % 2], &mut sim);
+        wall[k % 2] += s;
+        steps[k % 2] += n;
         k += 1;
     }
     let per_step = [wall[0] / steps[0] as f64, wall[1] / steps[1] as f64];
