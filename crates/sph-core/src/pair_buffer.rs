@@ -143,6 +143,19 @@ pub(crate) struct Neighbours {
     pub n: usize,
 }
 
+thread_local! {
+    /// Each thread's neighbour buffer (8.4 KB), made once rather than zeroed for every task.
+    static BUFFER: std::cell::RefCell<Box<Neighbours>> = std::cell::RefCell::new(Box::new(Neighbours::new()));
+}
+
+/// Run `f` with this thread's neighbour buffer (not re-entrant: `f` must not call it again, nor
+/// anything that could run another task of the same pass on this thread). Every scan starts by
+/// emptying the buffer and every pass reads only what its scan wrote, so what a buffer held
+/// before changes nothing.
+pub(crate) fn with_neighbours<R>(f: impl FnOnce(&mut Neighbours) -> R) -> R {
+    BUFFER.with(|b| f(&mut b.borrow_mut()))
+}
+
 /// What runs over a full (or the final) buffer of kept neighbours.
 pub(crate) trait PairPass {
     /// Scan only the cells' fluid particles.

@@ -38,7 +38,7 @@ use crate::group_scan::{with_group_candidates, GroupCandidates};
 use crate::interaction::CandidateScan;
 use crate::kernel::Wendland;
 use crate::neighbours::CellGrid;
-use crate::pair_buffer::{scan, Neighbours, Pad, PairPass, L};
+use crate::pair_buffer::{scan, with_neighbours, Neighbours, Pad, PairPass, L};
 use crate::params::{Dim, Params};
 use crate::particles::Particles;
 use crate::simd::SimdLevel;
@@ -105,11 +105,13 @@ pub struct MdbcResult {
     pub on: Vec<u8>,
     /// 1 when the first-order estimate was used.
     pub first_order: Vec<u8>,
+    /// Work array: each particle's volume m/ρ, m³ ([`GhostInput`]).
+    vol: Vec<f32>,
 }
 
 impl MdbcResult {
     pub fn memory_bytes(&self) -> usize {
-        4 * (self.rho.capacity() + 3 * self.vel.x.capacity()) + self.on.capacity() + self.first_order.capacity()
+        4 * (self.rho.capacity() + 3 * self.vel.x.capacity() + self.vol.capacity()) + self.on.capacity() + self.first_order.capacity()
     }
 
     /// Follow the particles through a grid rebuild's reordering (a stage that keeps the last
@@ -125,14 +127,20 @@ impl MdbcResult {
 const CHUNK: usize = 64;
 
 /// Run the pass: every mDBC boundary particle's density, wall velocity and on/off state. With
-/// `scan` grouped (AVX-512 or AVX2), ghost nodes in one quarter of a cell share one candidate scan
-/// (`group_scan.rs`), the same bits as their own scans.
+/// `scan` grouped (AVX-512 or AVX2), ghost nodes in one cell share one candidate scan
+/// (`group_scan.rs`), the same bits as their own scans. (Whole cells: a wall's ghost nodes lie on
+/// planes, and groups by quarter of a cell, as the fluid's in the interaction, ran slower on
+/// CaseDambreak's mDBC walls, AVX-512 and AVX2 alike: BENCHMARKS.md, stop 37.)
 pub fn compute(level: SimdLevel, scan: CandidateScan, c: &MdbcConstants, inp: &MdbcInput, out: &mut MdbcResult) {
     let n = inp.particles.len();
     out.rho.resize(n, 0.0);
     out.vel.resize(n, [0.0; 3]);
     out.on.resize(n, 0);
     out.first_order.resize(n, 0);
+    out.vol.resize(n, 0.0);
+    let mass = c.mass;
+    out.vol.par_iter_mut().zip(&inp.particles.rho).with_min_len(4096).for_each(|(v, &rho)| *v = mass / rho);
+    let inp = &GhostInput { input: inp, vol: &out.vol };
     let (vx, vy, vz) = out.vel.split_mut();
     out.rho
         .par_chunks_mut(CHUNK)
@@ -144,94 +152,107 @@ pub fn compute(level: SimdLevel, scan: CandidateScan, c: &MdbcConstants, inp: &M
         .enumerate()
         .with_max_len(1)
         .for_each(|(chunk, (((((rho, vx), vy), vz), on), fo))| {
-            let mut nb = Neighbours::new();
-            // With the grouped scan, the ghost nodes inside the grid wait in `todo` and are
-            // summed by group after the loop.
-            let grouped = level >= SimdLevel::Avx2 && scan == CandidateScan::Grouped;
-            let nowhere = Ghost { ghost: [0.0; 3], normal: [0.0; 3], cell: 0, point: [0.0; 3] };
-            let mut todo = [Waiting { key: 0, k: 0, node: nowhere, slip: Slip::Vel0 }; CHUNK];
-            let mut waiting = 0;
-            for k in 0..rho.len() {
-                let b = chunk * CHUNK + k;
-                let p = inp.particles;
-                if !p.kind[b].is_solid() {
-                    continue;
-                }
-                let BoundaryCondition::Mdbc(slip) = inp.conditions[p.object[b] as usize] else {
-                    continue;
-                };
-                // Only particles that fluid can reach matter: none of the cells around b holding
-                // fluid, no fluid particle is within 2h of it. Such a particle rests at ρ0 (and
-                // v2 switches it off).
-                if !inp.grid.fluid_in_reach(b) {
-                    rho[k] = c.rho0 as f32;
-                    let w = inp.poses[p.object[b] as usize].velocity_at(p.pos.get(b));
-                    (vx[k], vy[k], vz[k]) = (w[0] as f32, w[1] as f32, w[2] as f32);
-                    on[k] = (slip == Slip::Vel0) as u8;
-                    fo[k] = 0;
-                    continue;
-                }
-                if grouped {
-                    let g = locate(inp, b);
-                    let cs = inp.grid.shape.cell_size as f32;
-                    if g.point.iter().all(|&v| (0.0..=cs).contains(&v)) {
-                        let half = 0.5 * cs;
-                        let quarter = (g.point[0] >= half) as u32 | ((g.point[2] >= half) as u32) << 1;
-                        todo[waiting] = Waiting { key: 4 * g.cell + quarter, k: k as u32, node: g, slip };
-                        waiting += 1;
+            with_neighbours(|nb| {
+                // With the grouped scan, the ghost nodes inside the grid wait in `todo` and are
+                // summed by group after the loop.
+                let grouped = level >= SimdLevel::Avx2 && scan == CandidateScan::Grouped;
+                let nowhere = Ghost { ghost: [0.0; 3], normal: [0.0; 3], cell: 0, point: [0.0; 3] };
+                let mut todo = [Waiting { key: 0, k: 0, node: nowhere, slip: Slip::Vel0 }; CHUNK];
+                let mut waiting = 0;
+                for k in 0..rho.len() {
+                    let b = chunk * CHUNK + k;
+                    let p = inp.particles;
+                    if !p.kind[b].is_solid() {
                         continue;
                     }
-                }
-                let sums = match level {
-                    // SAFETY: `level` only names instruction sets detected on this CPU.
-                    #[cfg(target_arch = "x86_64")]
-                    SimdLevel::Avx512 => unsafe { ghost_sums_avx512(c, inp, b, slip, &mut nb) },
-                    #[cfg(target_arch = "x86_64")]
-                    SimdLevel::Avx2 => unsafe { ghost_sums_avx2(c, inp, b, slip, &mut nb) },
-                    _ => ghost_sums::<{ scan::SCALAR }>(c, inp, b, slip, &mut nb),
-                };
-                let r = resolve(c, slip, &sums);
-                rho[k] = r.rho.clamp(c.rho_range.0, c.rho_range.1);
-                vx[k] = r.vel[0];
-                vy[k] = r.vel[1];
-                vz[k] = r.vel[2];
-                on[k] = r.on as u8;
-                fo[k] = r.first_order as u8;
-            }
-            #[cfg(target_arch = "x86_64")]
-            if waiting > 0 {
-                let todo = &mut todo[..waiting];
-                todo.sort_unstable_by_key(|t| (t.key, t.k));
-                let mut store = |k: usize, slip: Slip, sums: &GhostSums| {
-                    let r = resolve(c, slip, sums);
+                    let BoundaryCondition::Mdbc(slip) = inp.conditions[p.object[b] as usize] else {
+                        continue;
+                    };
+                    // Only particles that fluid can reach matter: none of the cells around b holding
+                    // fluid, no fluid particle is within 2h of it. Such a particle rests at ρ0 (and
+                    // v2 switches it off).
+                    if !inp.grid.fluid_in_reach(b) {
+                        rho[k] = c.rho0 as f32;
+                        let w = inp.poses[p.object[b] as usize].velocity_at(p.pos.get(b));
+                        (vx[k], vy[k], vz[k]) = (w[0] as f32, w[1] as f32, w[2] as f32);
+                        on[k] = (slip == Slip::Vel0) as u8;
+                        fo[k] = 0;
+                        continue;
+                    }
+                    if grouped {
+                        let g = locate(inp, b);
+                        let cs = inp.grid.shape.cell_size as f32;
+                        if g.point.iter().all(|&v| (0.0..=cs).contains(&v)) {
+                            todo[waiting] = Waiting { key: g.cell, k: k as u32, node: g, slip };
+                            waiting += 1;
+                            continue;
+                        }
+                    }
+                    let sums = match level {
+                        // SAFETY: `level` only names instruction sets detected on this CPU.
+                        #[cfg(target_arch = "x86_64")]
+                        SimdLevel::Avx512 => unsafe { ghost_sums_avx512(c, inp, b, slip, nb) },
+                        #[cfg(target_arch = "x86_64")]
+                        SimdLevel::Avx2 => unsafe { ghost_sums_avx2(c, inp, b, slip, nb) },
+                        _ => ghost_sums::<{ scan::SCALAR }>(c, inp, b, slip, nb),
+                    };
+                    let r = resolve(c, slip, &sums);
                     rho[k] = r.rho.clamp(c.rho_range.0, c.rho_range.1);
                     vx[k] = r.vel[0];
                     vy[k] = r.vel[1];
                     vz[k] = r.vel[2];
                     on[k] = r.on as u8;
                     fo[k] = r.first_order as u8;
-                };
-                with_group_candidates(|gc| {
-                    let mut i = 0;
-                    while i < todo.len() {
-                        let j = i + todo[i..].iter().take_while(|t| t.key == todo[i].key).count();
-                        let group = &todo[i..j];
-                        // SAFETY: `level` (AVX-512 or AVX2 when `grouped`) was detected on this CPU.
-                        unsafe {
-                            if level == SimdLevel::Avx512 {
-                                ghost_group_avx512(c, inp, chunk * CHUNK, group, &mut nb, gc, &mut store)
-                            } else {
-                                ghost_group_avx2(c, inp, chunk * CHUNK, group, &mut nb, gc, &mut store)
-                            }
-                        };
-                        i = j;
-                    }
-                });
-            }
+                }
+                #[cfg(target_arch = "x86_64")]
+                if waiting > 0 {
+                    let todo = &mut todo[..waiting];
+                    todo.sort_unstable_by_key(|t| (t.key, t.k));
+                    let mut store = |k: usize, slip: Slip, sums: &GhostSums| {
+                        let r = resolve(c, slip, sums);
+                        rho[k] = r.rho.clamp(c.rho_range.0, c.rho_range.1);
+                        vx[k] = r.vel[0];
+                        vy[k] = r.vel[1];
+                        vz[k] = r.vel[2];
+                        on[k] = r.on as u8;
+                        fo[k] = r.first_order as u8;
+                    };
+                    with_group_candidates(|gc| {
+                        let mut i = 0;
+                        while i < todo.len() {
+                            let j = i + todo[i..].iter().take_while(|t| t.key == todo[i].key).count();
+                            let group = &todo[i..j];
+                            // SAFETY: `level` (AVX-512 or AVX2 when `grouped`) was detected on this CPU.
+                            unsafe {
+                                if level == SimdLevel::Avx512 {
+                                    ghost_group_avx512(c, inp, chunk * CHUNK, group, nb, gc, &mut store)
+                                } else {
+                                    ghost_group_avx2(c, inp, chunk * CHUNK, group, nb, gc, &mut store)
+                                }
+                            };
+                            i = j;
+                        }
+                    });
+                }
+            })
         });
 }
 
-/// A boundary particle whose ghost node waits for its group: the node's cell·4 + quarter, the
+/// What the ghost sums read: the pass's input and each particle's volume m/ρ (m³), computed once
+/// per pass (the same f32 quotient a division per pair gives).
+struct GhostInput<'a, 'b> {
+    input: &'a MdbcInput<'b>,
+    vol: &'a [f32],
+}
+
+impl<'b> std::ops::Deref for GhostInput<'_, 'b> {
+    type Target = MdbcInput<'b>;
+    fn deref(&self) -> &MdbcInput<'b> {
+        self.input
+    }
+}
+
+/// A boundary particle whose ghost node waits for its group: the node's cell, the
 /// particle's index in the chunk, the node as [`locate`] found it, the wall mode.
 #[derive(Clone, Copy)]
 struct Waiting {
@@ -241,8 +262,8 @@ struct Waiting {
     slip: Slip,
 }
 
-/// The ghost sums of one group of boundary particles whose ghost nodes lie in one quarter of
-/// one cell, from one shared scan ([`GroupCandidates`]), each handed to `store` with the
+/// The ghost sums of one group of boundary particles whose ghost nodes lie in one cell, from
+/// one shared scan ([`GroupCandidates`]), each handed to `store` with the
 /// member's index in the chunk and wall mode. Each member's neighbours, and so its sums, are
 /// those of its own scan bit for bit. A lone member, a group whose list overflows and a member
 /// with more than `CAP − L` neighbours scan for themselves.
@@ -254,14 +275,14 @@ struct Waiting {
 #[inline(always)]
 unsafe fn ghost_group<const SCAN: u8>(
     c: &MdbcConstants,
-    inp: &MdbcInput,
+    inp: &GhostInput,
     base: usize,
     members: &[Waiting],
     nb: &mut Neighbours,
     gc: &mut GroupCandidates,
     store: &mut impl FnMut(usize, Slip, &GhostSums),
 ) {
-    let cell = members[0].key / 4;
+    let cell = members[0].key;
     let shared = members.len() >= 2 && {
         let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
         for t in members {
@@ -292,7 +313,7 @@ unsafe fn ghost_group<const SCAN: u8>(
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,popcnt")]
 unsafe fn ghost_group_avx512(
     c: &MdbcConstants,
-    inp: &MdbcInput,
+    inp: &GhostInput,
     base: usize,
     members: &[Waiting],
     nb: &mut Neighbours,
@@ -306,7 +327,7 @@ unsafe fn ghost_group_avx512(
 #[target_feature(enable = "avx2,fma,popcnt")]
 unsafe fn ghost_group_avx2(
     c: &MdbcConstants,
-    inp: &MdbcInput,
+    inp: &GhostInput,
     base: usize,
     members: &[Waiting],
     nb: &mut Neighbours,
@@ -344,14 +365,16 @@ struct Lanes {
 struct GhostPass<'a, 'b, const VEL: bool> {
     c: &'a MdbcConstants,
     inp: &'a MdbcInput<'b>,
+    /// m/ρ of each particle, m³.
+    vol: &'a [f32],
     lanes: Lanes,
 }
 
 /// Run `f` on a fresh pass (see [`GhostPass`] for `VEL`) and finish the sums of node `g` of
 /// boundary particle `b`.
 #[inline(always)]
-fn ghost_pass<const VEL: bool>(c: &MdbcConstants, inp: &MdbcInput, b: usize, g: &Ghost, f: impl FnOnce(&mut GhostPass<'_, '_, VEL>)) -> GhostSums {
-    let mut pass = GhostPass::<VEL> { c, inp, lanes: Lanes { s: [[0.0; L]; 20] } };
+fn ghost_pass<const VEL: bool>(c: &MdbcConstants, inp: &GhostInput, b: usize, g: &Ghost, f: impl FnOnce(&mut GhostPass<'_, '_, VEL>)) -> GhostSums {
+    let mut pass = GhostPass::<VEL> { c, inp: inp.input, vol: inp.vol, lanes: Lanes { s: [[0.0; L]; 20] } };
     f(&mut pass);
     ghost_finish::<VEL>(&pass.lanes, inp, b, g)
 }
@@ -363,7 +386,7 @@ impl<const VEL: bool> PairPass for GhostPass<'_, '_, VEL> {
     fn pairs(&mut self, nb: &Neighbours) {
         let (c, inp) = (self.c, self.inp);
         let v = &inp.particles.vel;
-        let rho = &inp.particles.rho;
+        let vols = self.vol;
         let s = &mut self.lanes.s;
         for grp in 0..nb.groups() {
             for j in 0..L {
@@ -373,10 +396,9 @@ impl<const VEL: bool> PairPass for GhostPass<'_, '_, VEL> {
                 let (f, rx, ry, rz) =
                     unsafe { (*nb.idx.get_unchecked(k) as i32 as isize, *nb.rx.get_unchecked(k), *nb.ry.get_unchecked(k), *nb.rz.get_unchecked(k)) };
                 // SAFETY: f is a particle of this stage.
-                let rho_f = unsafe { *rho.as_ptr().offset(f) };
+                let vol = unsafe { *vols.as_ptr().offset(f) };
                 let r = (rx * rx + ry * ry + rz * rz).sqrt();
                 let (w, fr) = c.kernel.w_and_grad_factor(r);
-                let vol = c.mass / rho_f;
                 let (vw, vf) = (vol * w, vol * fr);
                 let mf = c.mass * fr;
                 let (gx, gy, gz) = (vf * rx, vf * ry, vf * rz);
@@ -411,13 +433,13 @@ impl<const VEL: bool> PairPass for GhostPass<'_, '_, VEL> {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma,popcnt")]
-unsafe fn ghost_sums_avx512(c: &MdbcConstants, inp: &MdbcInput, b: usize, slip: Slip, nb: &mut Neighbours) -> GhostSums {
+unsafe fn ghost_sums_avx512(c: &MdbcConstants, inp: &GhostInput, b: usize, slip: Slip, nb: &mut Neighbours) -> GhostSums {
     ghost_sums::<{ scan::AVX512 }>(c, inp, b, slip, nb)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma,popcnt")]
-unsafe fn ghost_sums_avx2(c: &MdbcConstants, inp: &MdbcInput, b: usize, slip: Slip, nb: &mut Neighbours) -> GhostSums {
+unsafe fn ghost_sums_avx2(c: &MdbcConstants, inp: &GhostInput, b: usize, slip: Slip, nb: &mut Neighbours) -> GhostSums {
     ghost_sums::<{ scan::AVX2 }>(c, inp, b, slip, nb)
 }
 
@@ -457,7 +479,7 @@ fn ghost_pad(c: &MdbcConstants) -> Pad {
 
 /// Locate the ghost node of boundary particle `b` and sum over the fluid around it.
 #[inline(always)]
-fn ghost_sums<const SCAN: u8>(c: &MdbcConstants, inp: &MdbcInput, b: usize, slip: Slip, nb: &mut Neighbours) -> GhostSums {
+fn ghost_sums<const SCAN: u8>(c: &MdbcConstants, inp: &GhostInput, b: usize, slip: Slip, nb: &mut Neighbours) -> GhostSums {
     let g = locate(inp, b);
     let (grid, support2, pad) = (inp.grid, c.kernel.support2, ghost_pad(c));
     if slip == Slip::Vel0 {
