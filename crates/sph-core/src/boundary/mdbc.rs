@@ -152,6 +152,7 @@ pub fn compute(level: SimdLevel, scan: CandidateScan, c: &MdbcConstants, inp: &M
         .enumerate()
         .with_max_len(1)
         .for_each(|(chunk, (((((rho, vx), vy), vz), on), fo))| {
+            let mut o = ChunkOut { rho, vx, vy, vz, on, fo };
             with_neighbours(|nb| {
                 // With the grouped scan, the ghost nodes inside the grid wait in `todo` and are
                 // summed by group after the loop.
@@ -159,7 +160,7 @@ pub fn compute(level: SimdLevel, scan: CandidateScan, c: &MdbcConstants, inp: &M
                 let nowhere = Ghost { ghost: [0.0; 3], normal: [0.0; 3], cell: 0, point: [0.0; 3] };
                 let mut todo = [Waiting { key: 0, k: 0, node: nowhere, slip: Slip::Vel0 }; CHUNK];
                 let mut waiting = 0;
-                for k in 0..rho.len() {
+                for k in 0..o.rho.len() {
                     let b = chunk * CHUNK + k;
                     let p = inp.particles;
                     if !p.kind[b].is_solid() {
@@ -172,11 +173,9 @@ pub fn compute(level: SimdLevel, scan: CandidateScan, c: &MdbcConstants, inp: &M
                     // fluid, no fluid particle is within 2h of it. Such a particle rests at ρ0 (and
                     // v2 switches it off).
                     if !inp.grid.fluid_in_reach(b) {
-                        rho[k] = c.rho0 as f32;
                         let w = inp.poses[p.object[b] as usize].velocity_at(p.pos.get(b));
-                        (vx[k], vy[k], vz[k]) = (w[0] as f32, w[1] as f32, w[2] as f32);
-                        on[k] = (slip == Slip::Vel0) as u8;
-                        fo[k] = 0;
+                        let rest = Resolved { rho: c.rho0 as f32, vel: w.map(|v| v as f32), on: slip == Slip::Vel0, first_order: false };
+                        o.put(k, c, &rest);
                         continue;
                     }
                     if grouped {
@@ -196,27 +195,13 @@ pub fn compute(level: SimdLevel, scan: CandidateScan, c: &MdbcConstants, inp: &M
                         SimdLevel::Avx2 => unsafe { ghost_sums_avx2(c, inp, b, slip, nb) },
                         _ => ghost_sums::<{ scan::SCALAR }>(c, inp, b, slip, nb),
                     };
-                    let r = resolve(c, slip, &sums);
-                    rho[k] = r.rho.clamp(c.rho_range.0, c.rho_range.1);
-                    vx[k] = r.vel[0];
-                    vy[k] = r.vel[1];
-                    vz[k] = r.vel[2];
-                    on[k] = r.on as u8;
-                    fo[k] = r.first_order as u8;
+                    o.put(k, c, &resolve(c, slip, &sums));
                 }
                 #[cfg(target_arch = "x86_64")]
                 if waiting > 0 {
                     let todo = &mut todo[..waiting];
                     todo.sort_unstable_by_key(|t| (t.key, t.k));
-                    let mut store = |k: usize, slip: Slip, sums: &GhostSums| {
-                        let r = resolve(c, slip, sums);
-                        rho[k] = r.rho.clamp(c.rho_range.0, c.rho_range.1);
-                        vx[k] = r.vel[0];
-                        vy[k] = r.vel[1];
-                        vz[k] = r.vel[2];
-                        on[k] = r.on as u8;
-                        fo[k] = r.first_order as u8;
-                    };
+                    let mut store = |k: usize, slip: Slip, sums: &GhostSums| o.put(k, c, &resolve(c, slip, sums));
                     with_group_candidates(|gc| {
                         let mut i = 0;
                         while i < todo.len() {
@@ -249,6 +234,27 @@ impl<'b> std::ops::Deref for GhostInput<'_, 'b> {
     type Target = MdbcInput<'b>;
     fn deref(&self) -> &MdbcInput<'b> {
         self.input
+    }
+}
+
+/// One task's slice of the pass's results.
+struct ChunkOut<'a> {
+    rho: &'a mut [f32],
+    vx: &'a mut [f32],
+    vy: &'a mut [f32],
+    vz: &'a mut [f32],
+    on: &'a mut [u8],
+    fo: &'a mut [u8],
+}
+
+impl ChunkOut<'_> {
+    /// Particle k's result, the density kept in [ρ0, rho_max].
+    #[inline(always)]
+    fn put(&mut self, k: usize, c: &MdbcConstants, r: &Resolved) {
+        self.rho[k] = r.rho.clamp(c.rho_range.0, c.rho_range.1);
+        (self.vx[k], self.vy[k], self.vz[k]) = (r.vel[0], r.vel[1], r.vel[2]);
+        self.on[k] = r.on as u8;
+        self.fo[k] = r.first_order as u8;
     }
 }
 
