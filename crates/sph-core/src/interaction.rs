@@ -158,21 +158,37 @@ impl StageFields {
         self.inv_rho.resize(n, 0.0);
         self.wall_code.resize(n, 0.0);
         self.rows.resize(n, NeighbourRow::default());
-        self.press
-            .par_iter_mut()
-            .zip(self.p_over_rho.par_iter_mut())
-            .zip(self.inv_rho.par_iter_mut())
-            .zip(self.wall_code.par_iter_mut())
-            .zip(self.rows.par_iter_mut())
+        // Tasks of FIELDS_TASK particles, each a plain loop per field (the per-particle closure of
+        // a zipped parallel iterator was a call per particle), the same values.
+        const FIELDS_TASK: usize = 4096;
+        (
+            self.press.par_chunks_mut(FIELDS_TASK),
+            self.p_over_rho.par_chunks_mut(FIELDS_TASK),
+            self.inv_rho.par_chunks_mut(FIELDS_TASK),
+            self.wall_code.par_chunks_mut(FIELDS_TASK),
+            self.rows.par_chunks_mut(FIELDS_TASK),
+        )
+            .into_par_iter()
             .enumerate()
-            .with_min_len(4096)
-            .for_each(|(i, ((((pr_, pr), ir), wc), row))| {
-                let r = p.rho[i];
-                *pr_ = eos.pressure(r);
-                *ir = 1.0 / r;
-                *pr = *pr_ * *ir;
-                *wc = wall_code(p.kind[i], conditions[p.object[i] as usize], mdbc_on.map_or(1, |on| on[i]));
-                *row = NeighbourRow::new(p.vel.get(i), r, *ir, *pr, *wc);
+            .for_each(|(t, (press, p_over_rho, inv_rho, codes, rows))| {
+                let (start, r) = (t * FIELDS_TASK, t * FIELDS_TASK..t * FIELDS_TASK + press.len());
+                let rho = &p.rho[r.clone()];
+                match eos.gamma_int() {
+                    Some(7) => press.iter_mut().zip(rho).for_each(|(pr, &r)| *pr = eos.pressure_gamma7(r)),
+                    _ => press.iter_mut().zip(rho).for_each(|(pr, &r)| *pr = eos.pressure(r)),
+                }
+                for (((ir, pr), &r), &press) in inv_rho.iter_mut().zip(p_over_rho.iter_mut()).zip(rho).zip(press.iter()) {
+                    *ir = 1.0 / r;
+                    *pr = press * *ir;
+                }
+                let (kind, object) = (&p.kind[r.clone()], &p.object[r.clone()]);
+                for (k, wc) in codes.iter_mut().enumerate() {
+                    *wc = wall_code(kind[k], conditions[object[k] as usize], mdbc_on.map_or(1, |on| on[start + k]));
+                }
+                let (vx, vy, vz) = (&p.vel.x[r.clone()], &p.vel.y[r.clone()], &p.vel.z[r]);
+                for (k, row) in rows.iter_mut().enumerate() {
+                    *row = NeighbourRow::new([vx[k], vy[k], vz[k]], rho[k], inv_rho[k], p_over_rho[k], codes[k]);
+                }
             });
     }
 

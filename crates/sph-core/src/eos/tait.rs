@@ -31,6 +31,24 @@ impl Tait {
         self.b * (pow - 1.0)
     }
 
+    /// γ when it is an integer.
+    #[inline(always)]
+    pub fn gamma_int(&self) -> Option<i32> {
+        self.gamma_int
+    }
+
+    /// [`Tait::pressure`] for γ = 7, the same products in the same order ((ρ/ρ0)·(ρ/ρ0)², then
+    /// ·(ρ/ρ0)⁴), written out so that a loop over particles is vectorised. Only for a law whose
+    /// `gamma_int()` is `Some(7)`.
+    #[inline(always)]
+    pub fn pressure_gamma7(&self, rho: f32) -> f32 {
+        debug_assert_eq!(self.gamma_int, Some(7));
+        let x = rho * self.inv_rho0;
+        let x2 = x * x;
+        let x4 = x2 * x2;
+        self.b * (x * x2 * x4 - 1.0)
+    }
+
     /// Density, kg/m³, from pressure, Pa (the inverse of [`Tait::pressure`]).
     pub fn density(&self, p: f64) -> f64 {
         self.rho0 as f64 * (1.0 + p / self.b as f64).powf(1.0 / self.gamma as f64)
@@ -58,5 +76,26 @@ fn powi(mut x: f32, n: i32) -> f32 {
         1.0 / y
     } else {
         y
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Tait;
+
+    /// The written-out γ = 7 law gives the bits of the general one at every f32 density from
+    /// 500 to 1500 kg/m³ in steps of 2⁻¹⁰ kg/m³ (about a million values), for two sound speeds.
+    #[test]
+    fn pressure_gamma7_is_pressure_bit_for_bit() {
+        for c0 in [34.3, 120.0] {
+            let eos = Tait::new(1000.0, c0, 7.0);
+            assert_eq!(eos.gamma_int(), Some(7));
+            let mut rho = 500.0f32;
+            while rho <= 1500.0 {
+                assert_eq!(eos.pressure_gamma7(rho).to_bits(), eos.pressure(rho).to_bits(), "rho = {rho}, c0 = {c0}");
+                rho += 1.0 / 1024.0;
+            }
+        }
+        assert_eq!(Tait::new(1000.0, 30.0, 7.5).gamma_int(), None);
     }
 }
