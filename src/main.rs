@@ -297,10 +297,11 @@ fn with_disk_check<'a>(
     move |p: &Progress| {
         if !checked {
             checked = true;
-            if let Some(w) =
-                debris_sph::output::free_bytes(out_dir).ok().and_then(|free| debris_sph::output::disk_warning(p.particles, snapshots, free, out_dir))
+            if let Some(w) = debris_sph::output::free_bytes(out_dir)
+                .ok()
+                .and_then(|free| debris_sph::output::disk_warning(p.particles, snapshots, free, out_dir, "`debris-sph run --resume`", "--no-snapshots"))
             {
-                bar.suspend(|| eprintln!("debris-sph: {w}"));
+                bar.suspend(|| eprintln!("debris-sph: warning: {w}"));
             }
         }
         on_progress(p)

@@ -144,9 +144,11 @@ fn a_run_whose_snapshots_may_not_fit_is_warned_of() {
     assert!(free > 0);
     assert!(debris_sph::output::free_bytes(std::path::Path::new("/no/such/folder")).is_err());
     // 31 snapshots of 39,659 particles: 62.7 MB uncompressed.
-    assert_eq!(debris_sph::output::disk_warning(39_659, 31, 62_800_000, &dir), None);
-    let w = debris_sph::output::disk_warning(39_659, 31, 10_000_000, &dir).unwrap();
-    assert!(w.contains("up to 62.7 MB uncompressed and 10.0 MB are free"), "{w}");
+    let warning = |free| debris_sph::output::disk_warning(39_659, 31, free, &dir, "`RESUME`", "NONE");
+    assert_eq!(warning(62_800_000), None);
+    let w = warning(10_000_000).unwrap();
+    assert!(w.starts_with("31 snapshots of 39659 particles take up to 62.7 MB uncompressed and 10.0 MB are free on "), "{w}");
+    assert!(w.ends_with("a run that fills the disk stops, and `RESUME` continues it once space is freed (NONE writes none)"), "{w}");
 }
 
 /// A run that ends between two outputs takes one more gauge sample at its end, unless its last

@@ -75,13 +75,16 @@ pub fn free_bytes(dir: &Path) -> std::io::Result<u64> {
 }
 
 /// The warning for a run whose snapshots (`snapshots` left to write, `particles` each) may not
-/// fit in `free` bytes uncompressed; none where they do.
-pub fn disk_warning(particles: usize, snapshots: u64, free: u64, dir: &Path) -> Option<String> {
+/// fit in `free` bytes uncompressed; none where they do. `resume` and `none` name, in the
+/// caller's terms, how to continue a stopped run and how to write no snapshots (the CLI's
+/// `debris-sph run --resume` and `--no-snapshots`, Python's `debris_sph.resume(out)` and
+/// `snapshots=False`).
+pub fn disk_warning(particles: usize, snapshots: u64, free: u64, dir: &Path, resume: &str, none: &str) -> Option<String> {
     let bound = particles as u64 * SNAPSHOT_BYTES_PER_PARTICLE * snapshots;
     (bound > free).then(|| {
         format!(
-            "warning: {snapshots} snapshots of {particles} particles take up to {:.1} MB uncompressed and {:.1} MB are free on {}; \
-             a run that fills the disk stops, and `debris-sph run --resume` continues it once space is freed (--no-snapshots writes none)",
+            "{snapshots} snapshots of {particles} particles take up to {:.1} MB uncompressed and {:.1} MB are free on {}; \
+             a run that fills the disk stops, and {resume} continues it once space is freed ({none} writes none)",
             bound as f64 / 1e6,
             free as f64 / 1e6,
             dir.display()

@@ -3,6 +3,7 @@ Ctrl-C, ensembles on Dask."""
 import os
 import subprocess
 import tomllib
+import warnings
 from pathlib import Path
 
 import h5py
@@ -289,3 +290,26 @@ def test_the_gpu_backend_writes_the_same_result_file(tmp_path):
     np.testing.assert_allclose(gpu.snapshots[-1]["density"], cpu.snapshots[-1]["density"], atol=2e-2)
     with pytest.raises(ValueError, match="'cpu' or 'gpu'"):
         ds.run(case, backend="cuda", out=tmp_path / "x")
+
+
+def test_a_run_whose_snapshots_cannot_fit_warns_after_its_first_step(tmp_path):
+    # 1e10 snapshots of this case's particles take far more than any disk holds, so the run
+    # warns as the CLI does; the callback then stops it at once (nothing more is written).
+    case = ds.Case.load(TINY).with_(time={"t_end": 10.0, "output_interval": 1e-9})
+
+    class Stop(Exception):
+        pass
+
+    def stop(p):
+        raise Stop
+
+    with pytest.warns(UserWarning, match=r"snapshots of \d+ particles take up to .* are free on") as seen:
+        with pytest.raises(Stop):
+            ds.run(case, threads=1, out=tmp_path, progress=stop, every=0.0)
+    assert len([w for w in seen if issubclass(w.category, UserWarning)]) == 1
+    # Without snapshots, or with the case's own interval, no warning.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UserWarning)
+        with pytest.raises(Stop):
+            ds.run(case, threads=1, out=tmp_path / "none", progress=stop, every=0.0, snapshots=False)
+        ds.run(TINY, threads=1, out=tmp_path / "own", progress=False)

@@ -8,7 +8,7 @@ use debris_sph::case::{BuiltCase, Case, CaseError as RustCaseError};
 use debris_sph::run::{self as runner, Control, Progress, RunError, RunOptions, RunSummary};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyException, PyValueError};
+use pyo3::exceptions::{PyException, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::path::PathBuf;
@@ -277,11 +277,30 @@ fn run_case<'py>(
     };
     let inner = case.inner.clone();
     let opts = RunOptions { out_dir: out, snapshots };
-    let r = drive(py, threads, callback, every, progress_dict, run_finished, move |on_progress| {
+    // After the first step (the folder made, the particles counted), the CLI's warning where the
+    // snapshots may not fit in the output folder's free space, raised in Python as a UserWarning.
+    let (warn_tx, warn_rx) = mpsc::channel::<String>();
+    let snapshot_count = snapshots.then(|| debris_sph::output::snapshot_count(inner.file.time.t_end, inner.file.time.snapshot_interval()));
+    let r = drive(py, threads, callback, every, progress_dict, run_finished, Some(warn_rx), move |on_progress| {
+        let mut checked = snapshot_count.is_none();
+        let mut checked_progress = |p: &Progress| {
+            if !checked {
+                checked = true;
+                let dir = &opts.out_dir;
+                let free = debris_sph::output::free_bytes(dir).ok();
+                let warning = free.and_then(|free| {
+                    debris_sph::output::disk_warning(p.particles, snapshot_count.unwrap_or(0), free, dir, "`debris_sph.resume(out)`", "`snapshots=False`")
+                });
+                if let Some(w) = warning {
+                    let _ = warn_tx.send(w);
+                }
+            }
+            on_progress(p)
+        };
         if gpu {
-            runner::run_gpu(&inner, &opts, on_progress)
+            runner::run_gpu(&inner, &opts, &mut checked_progress)
         } else {
-            runner::run(&inner, &opts, on_progress)
+            runner::run(&inner, &opts, &mut checked_progress)
         }
     })?;
     run_result(py, r)
@@ -298,7 +317,7 @@ fn run_finished(p: &Progress) -> bool {
 #[pyfunction(name = "resume")]
 #[pyo3(signature = (out, threads = None, callback = None, every = 0.2))]
 fn resume_run<'py>(py: Python<'py>, out: PathBuf, threads: Option<usize>, callback: Option<Py<PyAny>>, every: f64) -> PyResult<Bound<'py, PyDict>> {
-    let r = drive(py, threads, callback, every, progress_dict, run_finished, move |on_progress| runner::resume(&out, on_progress))?;
+    let r = drive(py, threads, callback, every, progress_dict, run_finished, None, move |on_progress| runner::resume(&out, on_progress))?;
     run_result(py, r)
 }
 
@@ -335,8 +354,16 @@ fn convergence_study<'py>(
     let variants = variants.iter().map(|v| Variant::parse(v)).collect::<Result<Vec<_>, _>>().map_err(|e| PyValueError::new_err(e.to_string()))?;
     let spec = StudySpec { dps, measure, variants };
     let base = case.inner.clone();
-    let r =
-        drive(py, threads, callback, every, study_progress_dict, |p: &StudyProgress| p.time == 0.0, move |on_progress| convergence(&base, &spec, on_progress))?;
+    let r = drive(
+        py,
+        threads,
+        callback,
+        every,
+        study_progress_dict,
+        |p: &StudyProgress| p.time == 0.0,
+        None,
+        move |on_progress| convergence(&base, &spec, on_progress),
+    )?;
     let c = r.map_err(|e| match e {
         StudyError::Case(e) => CaseError::new_err(e.to_string()),
         StudyError::Setup(m) => PyValueError::new_err(m),
@@ -392,7 +419,9 @@ fn study_progress_dict<'py>(py: Python<'py>, p: &debris_sph::convergence::StudyP
 
 /// Run `job` on a thread of its own (with `threads` workers) while this thread waits with the
 /// GIL released, relays progress to `callback` (at most every `every` seconds, and always when
-/// `always(progress)`) and turns Ctrl-C into a clean stop.
+/// `always(progress)`), raises each message from `warnings` as a Python UserWarning and turns
+/// Ctrl-C into a clean stop.
+#[allow(clippy::too_many_arguments)]
 fn drive<'py, P: Clone + Send + 'static, R: Send + 'static>(
     py: Python<'py>,
     threads: Option<usize>,
@@ -400,6 +429,7 @@ fn drive<'py, P: Clone + Send + 'static, R: Send + 'static>(
     every: f64,
     to_dict: fn(Python<'py>, &P) -> PyResult<Bound<'py, PyDict>>,
     always: fn(&P) -> bool,
+    warnings: Option<mpsc::Receiver<String>>,
     job: impl FnOnce(&mut dyn FnMut(&P) -> Control) -> R + Send + 'static,
 ) -> PyResult<R> {
     let stop: Arc<Mutex<Option<String>>> = Arc::new(Mutex::new(None));
@@ -437,6 +467,19 @@ fn drive<'py, P: Clone + Send + 'static, R: Send + 'static>(
         if pending.is_none() {
             if let Err(e) = py.check_signals() {
                 *stop.lock().unwrap() = Some("KeyboardInterrupt".into());
+                pending = Some(e);
+            }
+        }
+        // A warning filter that turns warnings into errors stops the run as a callback's
+        // exception does.
+        while let Some(w) = warnings.as_ref().and_then(|rx| rx.try_recv().ok()) {
+            if pending.is_some() {
+                break;
+            }
+            let text = std::ffi::CString::new(w.replace('\0', " ")).unwrap_or_default();
+            // Stack level 2: the line that called `debris_sph.run`, not the package's own call.
+            if let Err(e) = PyErr::warn(py, &py.get_type::<PyUserWarning>(), &text, 2) {
+                *stop.lock().unwrap() = Some(format!("a warning raised {e}"));
                 pending = Some(e);
             }
         }
