@@ -294,7 +294,7 @@ def test_the_gpu_backend_writes_the_same_result_file(tmp_path):
 
 def test_a_run_whose_snapshots_cannot_fit_warns_after_its_first_step(tmp_path):
     # 1e10 snapshots of this case's particles take far more than any disk holds, so the run
-    # warns as the CLI does; the callback then stops it at once (nothing more is written).
+    # warns as the CLI does; the callback stops it at its first report.
     case = ds.Case.load(TINY).with_(time={"t_end": 10.0, "output_interval": 1e-9})
 
     class Stop(Exception):
