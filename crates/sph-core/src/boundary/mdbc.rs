@@ -304,9 +304,9 @@ unsafe fn ghost_group<const SCAN: u8>(
         let sums = if shared && gc.keep_within::<SCAN>(t.node.point, c.kernel.support2, nb) {
             nb.pad(ghost_pad(c));
             if t.slip == Slip::Vel0 {
-                ghost_pass::<false, SCAN>(c, inp, b, &t.node, |p| p.pairs(nb))
+                ghost_pass::<false>(c, inp, b, &t.node, |p| p.pairs(nb))
             } else {
-                ghost_pass::<true, SCAN>(c, inp, b, &t.node, |p| p.pairs(nb))
+                ghost_pass::<true>(c, inp, b, &t.node, |p| p.pairs(nb))
             }
         } else {
             ghost_sums::<SCAN>(c, inp, b, t.slip, nb)
@@ -377,18 +377,12 @@ struct GhostPass<'a, 'b, const VEL: bool> {
 }
 
 /// Run `f` on a fresh pass (see [`GhostPass`] for `VEL`) and finish the sums of node `g` of
-/// boundary particle `b`; `SCAN` is the instruction level the caller was compiled for.
+/// boundary particle `b`.
 #[inline(always)]
-fn ghost_pass<const VEL: bool, const SCAN: u8>(
-    c: &MdbcConstants,
-    inp: &GhostInput,
-    b: usize,
-    g: &Ghost,
-    f: impl FnOnce(&mut GhostPass<'_, '_, VEL>),
-) -> GhostSums {
+fn ghost_pass<const VEL: bool>(c: &MdbcConstants, inp: &GhostInput, b: usize, g: &Ghost, f: impl FnOnce(&mut GhostPass<'_, '_, VEL>)) -> GhostSums {
     let mut pass = GhostPass::<VEL> { c, inp: inp.input, vol: inp.vol, lanes: Lanes { s: [[0.0; L]; 20] } };
     f(&mut pass);
-    ghost_finish::<VEL, SCAN>(&pass.lanes, inp, b, g)
+    ghost_finish::<VEL>(&pass.lanes, inp, b, g)
 }
 
 impl<const VEL: bool> PairPass for GhostPass<'_, '_, VEL> {
@@ -495,29 +489,23 @@ fn ghost_sums<const SCAN: u8>(c: &MdbcConstants, inp: &GhostInput, b: usize, sli
     let g = locate(inp, b);
     let (grid, support2, pad) = (inp.grid, c.kernel.support2, ghost_pad(c));
     if slip == Slip::Vel0 {
-        ghost_pass::<false, SCAN>(c, inp, b, &g, |p| nb.gather::<_, SCAN>(grid, g.point, g.cell, support2, 0, pad, p))
+        ghost_pass::<false>(c, inp, b, &g, |p| nb.gather::<_, SCAN>(grid, g.point, g.cell, support2, 0, pad, p))
     } else {
-        ghost_pass::<true, SCAN>(c, inp, b, &g, |p| nb.gather::<_, SCAN>(grid, g.point, g.cell, support2, 0, pad, p))
+        ghost_pass::<true>(c, inp, b, &g, |p| nb.gather::<_, SCAN>(grid, g.point, g.cell, support2, 0, pad, p))
     }
 }
 
 /// The ghost sums from the pass over the node's fluid neighbours (with `VEL`, those of
 /// [`GhostPass`], the velocity sums too).
 #[inline(always)]
-fn ghost_finish<const VEL: bool, const SCAN: u8>(lanes: &Lanes, inp: &MdbcInput, b: usize, g: &Ghost) -> GhostSums {
+fn ghost_finish<const VEL: bool>(lanes: &Lanes, inp: &MdbcInput, b: usize, g: &Ghost) -> GhostSums {
     let pose = &inp.poses[inp.particles.object[b] as usize];
     let x = inp.particles.pos.get(b);
     // Each sum in f64 ([`lane_sum`]); without `VEL`, the last three are not summed.
     let used = if VEL { 20 } else { 17 };
     let mut t = [0.0f64; 20];
     for (ti, si) in t[..used].iter_mut().zip(&lanes.s) {
-        *ti = match SCAN {
-            // SAFETY: SCAN = AVX512 only in callers compiled for AVX-512 F and DQ on a CPU that
-            // has them.
-            #[cfg(target_arch = "x86_64")]
-            scan::AVX512 => unsafe { lane_sum_avx512(si) },
-            _ => lane_sum(si),
-        };
+        *ti = lane_sum(si);
     }
     let sum = |i: usize| t[i];
     let mut out = GhostSums { ghost: g.ghost, normal: g.normal, ..Default::default() };
@@ -570,32 +558,6 @@ fn lane_sum(s: &[f32; L]) -> f64 {
         let v = add(add(add(p(0), p(1)), add(p(2), p(3))), add(add(p(4), p(5)), add(p(6), p(7))));
         v[0] + v[1]
     }
-}
-
-/// [`lane_sum`] with AVX-512, the same sum in the same order, read by one 64-byte load where
-/// [`lane_sum`] reads four 16-byte quarters of the lanes just written by 512-bit stores (the
-/// lane sums' loads and stores held about a tenth of the pass's samples in `perf annotate`; the
-/// pass alone, `cargo bench --bench mdbc -- "ghost pass"` on one thread, ran 2.7 % faster with
-/// this, BENCHMARKS.md).
-///
-/// # Safety
-/// The CPU must have AVX-512 F and DQ.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512dq")]
-#[inline]
-unsafe fn lane_sum_avx512(s: &[f32; L]) -> f64 {
-    use std::arch::x86_64::*;
-    let x = _mm512_loadu_ps(s.as_ptr());
-    // Lanes 0–7 and 8–15 in f64: the pairs p0 … p3 and p4 … p7 (128 bits each).
-    let (lo, hi) = (_mm512_cvtps_pd(_mm512_castps512_ps256(x)), _mm512_cvtps_pd(_mm512_extractf32x8_ps::<1>(x)));
-    // [p0 p2 p1 p3]: the low and high halves added give [p0 + p1, p2 + p3], then the two.
-    let half = |v: __m512d| {
-        let v = _mm512_shuffle_f64x2::<0xD8>(v, v);
-        let t = _mm256_add_pd(_mm512_castpd512_pd256(v), _mm512_extractf64x4_pd::<1>(v));
-        _mm_add_pd(_mm256_castpd256_pd128(t), _mm256_extractf128_pd::<1>(t))
-    };
-    let v = _mm_add_pd(half(lo), half(hi));
-    _mm_cvtsd_f64(v) + _mm_cvtsd_f64(_mm_unpackhi_pd(v, v))
 }
 
 /// The pass's decision for one particle.
@@ -737,33 +699,6 @@ fn eliminate<const N: usize>(m: &mut [[f64; 8]; 4], width: usize) -> Option<f64>
 #[cfg(test)]
 mod tests {
     use super::{solve, solve_rhs};
-
-    /// The AVX-512 lane sum gives the bits of the SSE2 one, on values whose magnitudes span far
-    /// more than an f64 sum of sixteen f32 holds exactly (so that the order shows).
-    #[cfg(target_arch = "x86_64")]
-    #[test]
-    fn lane_sum_avx512_is_lane_sum_bit_for_bit() {
-        if !(is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512dq")) {
-            return;
-        }
-        let mut seed = 987654321u64;
-        let mut rand = move || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            seed >> 11
-        };
-        for _ in 0..20_000 {
-            let mut s = [0.0f32; super::L];
-            for v in s.iter_mut() {
-                let r = rand();
-                let mantissa = (r & 0xffff) as f32 / 65536.0 + 0.5;
-                let exponent = ((r >> 16) % 120) as i32 - 60;
-                *v = if r >> 30 & 1 == 1 { -mantissa } else { mantissa } * 2f32.powi(exponent);
-            }
-            // SAFETY: both features detected above.
-            let wide = unsafe { super::lane_sum_avx512(&s) };
-            assert_eq!(wide.to_bits(), super::lane_sum(&s).to_bits(), "lanes {s:?}");
-        }
-    }
 
     /// Determinant by cofactor expansion along the first row (n ≤ 4).
     fn det(m: &[Vec<f64>]) -> f64 {
