@@ -38,7 +38,7 @@ impl Tait {
     }
 
     /// [`Tait::pressure`] for γ = 7, the same products in the same order ((ρ/ρ0)·(ρ/ρ0)², then
-    /// ·(ρ/ρ0)⁴), written out so that a loop over particles is vectorised. Only for a law whose
+    /// ·(ρ/ρ0)⁴), written out so that a loop over particles can be vectorised. Only for a law whose
     /// `gamma_int()` is `Some(7)`.
     #[inline(always)]
     pub fn pressure_gamma7(&self, rho: f32) -> f32 {
@@ -83,7 +83,7 @@ fn powi(mut x: f32, n: i32) -> f32 {
 mod tests {
     use super::Tait;
 
-    /// The written-out γ = 7 law gives the bits of the general one at every f32 density from
+    /// The written-out γ = 7 law gives the bits of the general one at the densities from
     /// 500 to 1500 kg/m³ in steps of 2⁻¹⁰ kg/m³ (about a million values), for two sound speeds.
     #[test]
     fn pressure_gamma7_is_pressure_bit_for_bit() {
