@@ -277,35 +277,21 @@ fn cmd_run(args: &CaseArgs, out: Option<PathBuf>, no_snapshots: bool) -> Result<
     catch_signals();
     let (bar, mut on_progress) = progress_bar(case.file.time.t_end);
     eprintln!("debris-sph: running {} ({} threads) → {}", case.origin, rayon::current_num_threads(), out_dir.display());
-    let mut checked_progress = with_disk_check(&case, &out_dir, no_snapshots, &bar, &mut on_progress);
-    let result = run::run(&case, &RunOptions { out_dir: out_dir.clone(), snapshots: !no_snapshots }, &mut checked_progress);
+    let opts = RunOptions { out_dir, snapshots: !no_snapshots };
+    let mut checked_progress = with_disk_check(&case, &opts, &bar, &mut on_progress);
+    let result = run::run(&case, &opts, &mut checked_progress);
     bar.finish_and_clear();
     report_result(result, &case.origin)
 }
 
-/// `on_progress`, and after the first step (the folder made, the particles counted) a warning
-/// where the snapshots may not fit in the output folder's free space.
+/// The run's disk check ([`run::with_disk_check`]) in the CLI's words, printed above the bar.
 fn with_disk_check<'a>(
     case: &Case,
-    out_dir: &'a std::path::Path,
-    no_snapshots: bool,
+    opts: &'a RunOptions,
     bar: &'a ProgressBar,
     on_progress: &'a mut dyn FnMut(&Progress) -> run::Control,
 ) -> impl FnMut(&Progress) -> run::Control + 'a {
-    let mut checked = no_snapshots;
-    let snapshots = debris_sph::output::snapshot_count(case.file.time.t_end, case.file.time.snapshot_interval());
-    move |p: &Progress| {
-        if !checked {
-            checked = true;
-            if let Some(w) = debris_sph::output::free_bytes(out_dir)
-                .ok()
-                .and_then(|free| debris_sph::output::disk_warning(p.particles, snapshots, free, out_dir, "`debris-sph run --resume`", "--no-snapshots"))
-            {
-                bar.suspend(|| eprintln!("debris-sph: warning: {w}"));
-            }
-        }
-        on_progress(p)
-    }
+    run::with_disk_check(case, opts, "`debris-sph run --resume`", "--no-snapshots", |w| bar.suspend(|| eprintln!("debris-sph: warning: {w}")), on_progress)
 }
 
 fn cmd_resume(dir: &std::path::Path, set: &Overrides) -> Result<()> {
@@ -354,8 +340,9 @@ fn cmd_run_gpu(args: &CaseArgs, out: Option<PathBuf>, no_snapshots: bool) -> Res
     if case.file.formulation.pairs != debris_sph::case::schema::PairsName::Gather {
         eprintln!("debris-sph: formulation.pairs = \"symmetric\" is for the CPU backend; the GPU backend gathers");
     }
-    let mut checked_progress = with_disk_check(&case, &out_dir, no_snapshots, &bar, &mut on_progress);
-    let result = run::run_gpu(&case, &RunOptions { out_dir: out_dir.clone(), snapshots: !no_snapshots }, &mut checked_progress);
+    let opts = RunOptions { out_dir, snapshots: !no_snapshots };
+    let mut checked_progress = with_disk_check(&case, &opts, &bar, &mut on_progress);
+    let result = run::run_gpu(&case, &opts, &mut checked_progress);
     bar.finish_and_clear();
     report_result(result, &case.origin)
 }

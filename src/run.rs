@@ -184,6 +184,34 @@ pub fn cpu_time_s() -> f64 {
     t(u.ru_utime) + t(u.ru_stime)
 }
 
+/// `progress`, and after the first step (the output folder made, the particles counted) one call
+/// of `warn` where the snapshots `opts` asks for may not fit in the folder's free space
+/// ([`crate::output::disk_warning`], whose advice `resume` and `no_snapshots` word in the
+/// caller's terms). For the CLI and Python alike.
+pub fn with_disk_check<'a>(
+    case: &Case,
+    opts: &'a RunOptions,
+    resume: &'a str,
+    no_snapshots: &'a str,
+    mut warn: impl FnMut(String) + 'a,
+    progress: &'a mut dyn FnMut(&Progress) -> Control,
+) -> impl FnMut(&Progress) -> Control + 'a {
+    let mut checked = !opts.snapshots;
+    let snapshots = crate::output::snapshot_count(case.file.time.t_end, case.file.time.snapshot_interval());
+    move |p: &Progress| {
+        if !checked {
+            checked = true;
+            let dir = &opts.out_dir;
+            if let Some(w) =
+                crate::output::free_bytes(dir).ok().and_then(|free| crate::output::disk_warning(p.particles, snapshots, free, dir, resume, no_snapshots))
+            {
+                warn(w);
+            }
+        }
+        progress(p)
+    }
+}
+
 /// Run `case` to its t_end, writing into `opts.out_dir`, calling `progress` after every step.
 pub fn run(case: &Case, opts: &RunOptions, progress: &mut dyn FnMut(&Progress) -> Control) -> Result<RunSummary, RunFailure> {
     let built = case.build().map_err(|e| RunFailure { error: e.into(), summary: None })?;

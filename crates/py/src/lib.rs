@@ -277,26 +277,13 @@ fn run_case<'py>(
     };
     let inner = case.inner.clone();
     let opts = RunOptions { out_dir: out, snapshots };
-    // After the first step (the folder made, the particles counted), the CLI's warning where the
-    // snapshots may not fit in the output folder's free space, raised in Python as a UserWarning.
+    // The CLI's disk check after the first step, raised in Python as a UserWarning.
     let (warn_tx, warn_rx) = mpsc::channel::<String>();
-    let snapshot_count = snapshots.then(|| debris_sph::output::snapshot_count(inner.file.time.t_end, inner.file.time.snapshot_interval()));
     let r = drive(py, threads, callback, every, progress_dict, run_finished, Some(warn_rx), move |on_progress| {
-        let mut checked = snapshot_count.is_none();
-        let mut checked_progress = |p: &Progress| {
-            if !checked {
-                checked = true;
-                let dir = &opts.out_dir;
-                let free = debris_sph::output::free_bytes(dir).ok();
-                let warning = free.and_then(|free| {
-                    debris_sph::output::disk_warning(p.particles, snapshot_count.unwrap_or(0), free, dir, "`debris_sph.resume(out)`", "`snapshots=False`")
-                });
-                if let Some(w) = warning {
-                    let _ = warn_tx.send(w);
-                }
-            }
-            on_progress(p)
+        let warn = |w| {
+            let _ = warn_tx.send(w);
         };
+        let mut checked_progress = runner::with_disk_check(&inner, &opts, "`debris_sph.resume(out)`", "`snapshots=False`", warn, on_progress);
         if gpu {
             runner::run_gpu(&inner, &opts, &mut checked_progress)
         } else {
