@@ -173,10 +173,7 @@ impl StageFields {
             .for_each(|(t, (press, p_over_rho, inv_rho, codes, rows))| {
                 let (start, r) = (t * FIELDS_TASK, t * FIELDS_TASK..t * FIELDS_TASK + press.len());
                 let rho = &p.rho[r.clone()];
-                match eos.gamma_int() {
-                    Some(7) => press.iter_mut().zip(rho).for_each(|(pr, &r)| *pr = eos.pressure_gamma7(r)),
-                    _ => press.iter_mut().zip(rho).for_each(|(pr, &r)| *pr = eos.pressure(r)),
-                }
+                press.iter_mut().zip(rho).for_each(|(pr, &r)| *pr = eos.pressure(r));
                 for (((ir, pr), &r), &press) in inv_rho.iter_mut().zip(p_over_rho.iter_mut()).zip(rho).zip(press.iter()) {
                     *ir = 1.0 / r;
                     *pr = press * *ir;

@@ -25,28 +25,16 @@ impl Tait {
     pub fn pressure(&self, rho: f32) -> f32 {
         let ratio = rho * self.inv_rho0;
         let pow = match self.gamma_int {
+            // γ = 7, the rule: the products of `powi` in its order, written out, so that a loop
+            // of this law over particles can be vectorised.
+            Some(7) => {
+                let x2 = ratio * ratio;
+                ratio * x2 * (x2 * x2)
+            }
             Some(g) => powi(ratio, g),
             None => ratio.powf(self.gamma),
         };
         self.b * (pow - 1.0)
-    }
-
-    /// γ when it is an integer.
-    #[inline(always)]
-    pub fn gamma_int(&self) -> Option<i32> {
-        self.gamma_int
-    }
-
-    /// [`Tait::pressure`] for γ = 7, the same products in the same order ((ρ/ρ0)·(ρ/ρ0)², then
-    /// ·(ρ/ρ0)⁴), written out so that a loop over particles can be vectorised. Only for a law whose
-    /// `gamma_int()` is `Some(7)`.
-    #[inline(always)]
-    pub fn pressure_gamma7(&self, rho: f32) -> f32 {
-        debug_assert_eq!(self.gamma_int, Some(7));
-        let x = rho * self.inv_rho0;
-        let x2 = x * x;
-        let x4 = x2 * x2;
-        self.b * (x * x2 * x4 - 1.0)
     }
 
     /// Density, kg/m³, from pressure, Pa (the inverse of [`Tait::pressure`]).
@@ -83,19 +71,21 @@ fn powi(mut x: f32, n: i32) -> f32 {
 mod tests {
     use super::Tait;
 
-    /// The written-out γ = 7 law gives the bits of the general one at the densities from
-    /// 500 to 1500 kg/m³ in steps of 2⁻¹⁰ kg/m³ (about a million values), for two sound speeds.
+    /// The written-out γ = 7 law gives the bits of binary powering (`powi`, the law for any
+    /// integer γ) at the densities from 500 to 1500 kg/m³ in steps of 2⁻¹⁰ kg/m³ (about a
+    /// million values), for two sound speeds.
     #[test]
-    fn pressure_gamma7_is_pressure_bit_for_bit() {
+    fn pressure_gamma7_is_binary_powering_bit_for_bit() {
         for c0 in [34.3, 120.0] {
             let eos = Tait::new(1000.0, c0, 7.0);
-            assert_eq!(eos.gamma_int(), Some(7));
+            assert_eq!(eos.gamma_int, Some(7));
             let mut rho = 500.0f32;
             while rho <= 1500.0 {
-                assert_eq!(eos.pressure_gamma7(rho).to_bits(), eos.pressure(rho).to_bits(), "rho = {rho}, c0 = {c0}");
+                let general = eos.b * (super::powi(rho * eos.inv_rho0, 7) - 1.0);
+                assert_eq!(eos.pressure(rho).to_bits(), general.to_bits(), "rho = {rho}, c0 = {c0}");
                 rho += 1.0 / 1024.0;
             }
         }
-        assert_eq!(Tait::new(1000.0, 30.0, 7.5).gamma_int(), None);
+        assert_eq!(Tait::new(1000.0, 30.0, 7.5).gamma_int, None);
     }
 }
