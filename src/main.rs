@@ -278,20 +278,21 @@ fn cmd_run(args: &CaseArgs, out: Option<PathBuf>, no_snapshots: bool) -> Result<
     let (bar, mut on_progress) = progress_bar(case.file.time.t_end);
     eprintln!("debris-sph: running {} ({} threads) → {}", case.origin, rayon::current_num_threads(), out_dir.display());
     let opts = RunOptions { out_dir, snapshots: !no_snapshots };
-    let mut checked_progress = with_disk_check(&case, &opts, &bar, &mut on_progress);
+    let mut checked_progress = with_disk_check(&opts.out_dir, "--no-snapshots", &bar, &mut on_progress);
     let result = run::run(&case, &opts, &mut checked_progress);
     bar.finish_and_clear();
     report_result(result, &case.origin)
 }
 
-/// The run's disk check ([`run::with_disk_check`]) in the CLI's words, printed above the bar.
+/// The run's disk check ([`run::with_disk_check`]) in the CLI's words, printed above the bar;
+/// `no_snapshots` says how a run writes none.
 fn with_disk_check<'a>(
-    case: &Case,
-    opts: &'a RunOptions,
+    dir: &'a std::path::Path,
+    no_snapshots: &'a str,
     bar: &'a ProgressBar,
     on_progress: &'a mut dyn FnMut(&Progress) -> run::Control,
 ) -> impl FnMut(&Progress) -> run::Control + 'a {
-    run::with_disk_check(case, opts, "`debris-sph run --resume`", "--no-snapshots", |w| bar.suspend(|| eprintln!("debris-sph: warning: {w}")), on_progress)
+    run::with_disk_check(dir, "`debris-sph run --resume`", no_snapshots, |w| bar.suspend(|| eprintln!("debris-sph: warning: {w}")), on_progress)
 }
 
 fn cmd_resume(dir: &std::path::Path, set: &Overrides) -> Result<()> {
@@ -307,7 +308,9 @@ fn cmd_resume(dir: &std::path::Path, set: &Overrides) -> Result<()> {
         }
         on_progress(p)
     };
-    let result = run::resume(dir, &mut with_length);
+    // A resumed run writes snapshots as the run it continues did.
+    let mut checked_progress = with_disk_check(dir, "a run with --no-snapshots", &bar, &mut with_length);
+    let result = run::resume(dir, &mut checked_progress);
     bar.finish_and_clear();
     report_result(result, &dir.display().to_string())
 }
@@ -341,7 +344,7 @@ fn cmd_run_gpu(args: &CaseArgs, out: Option<PathBuf>, no_snapshots: bool) -> Res
         eprintln!("debris-sph: formulation.pairs = \"symmetric\" is for the CPU backend; the GPU backend gathers");
     }
     let opts = RunOptions { out_dir, snapshots: !no_snapshots };
-    let mut checked_progress = with_disk_check(&case, &opts, &bar, &mut on_progress);
+    let mut checked_progress = with_disk_check(&opts.out_dir, "--no-snapshots", &bar, &mut on_progress);
     let result = run::run_gpu(&case, &opts, &mut checked_progress);
     bar.finish_and_clear();
     report_result(result, &case.origin)

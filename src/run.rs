@@ -66,6 +66,9 @@ pub struct Progress {
     pub dt: f64,
     /// s since the start of the loop.
     pub wall_s: f64,
+    /// Snapshots the run still writes on its way to t_end (0 when it writes none;
+    /// [`crate::output::snapshots_after`]).
+    pub snapshots_left: u64,
 }
 
 /// What a run did.
@@ -185,26 +188,23 @@ pub fn cpu_time_s() -> f64 {
 }
 
 /// `progress`, and after the first step (the output folder made, the particles counted) one call
-/// of `warn` where the snapshots `opts` asks for may not fit in the folder's free space
-/// ([`crate::output::disk_warning`], whose advice `resume` and `no_snapshots` word in the
-/// caller's terms). For the CLI and Python alike.
+/// of `warn` where the snapshots the run still writes into `dir` ([`Progress::snapshots_left`])
+/// may not fit in its free space ([`crate::output::disk_warning`], whose advice `resume` and
+/// `no_snapshots` word in the caller's terms). For fresh and resumed runs, the CLI and Python
+/// alike.
 pub fn with_disk_check<'a>(
-    case: &Case,
-    opts: &'a RunOptions,
+    dir: &'a Path,
     resume: &'a str,
     no_snapshots: &'a str,
     mut warn: impl FnMut(String) + 'a,
     progress: &'a mut dyn FnMut(&Progress) -> Control,
 ) -> impl FnMut(&Progress) -> Control + 'a {
-    let mut checked = !opts.snapshots;
-    let snapshots = crate::output::snapshot_count(case.file.time.t_end, case.file.time.snapshot_interval());
+    let mut checked = false;
     move |p: &Progress| {
         if !checked {
             checked = true;
-            let dir = &opts.out_dir;
-            if let Some(w) =
-                crate::output::free_bytes(dir).ok().and_then(|free| crate::output::disk_warning(p.particles, snapshots, free, dir, resume, no_snapshots))
-            {
+            let free = if p.snapshots_left > 0 { crate::output::free_bytes(dir).ok() } else { None };
+            if let Some(w) = free.and_then(|free| crate::output::disk_warning(p.particles, p.snapshots_left, free, dir, resume, no_snapshots)) {
                 warn(w);
             }
         }
@@ -444,7 +444,9 @@ impl Loop {
                 Some(g) => (g.steps(), g.particles()),
                 None => (self.built.simulation.stats().steps, self.built.simulation.particles().len()),
             };
-            let control = progress(&Progress { time: t, t_end, steps, particles, dt, wall_s: self.start.elapsed().as_secs_f64() + self.before.0 });
+            let snapshots_left = if opts.snapshots { crate::output::snapshots_after(t, t_end, out_dt) } else { 0 };
+            let wall_s = self.start.elapsed().as_secs_f64() + self.before.0;
+            let control = progress(&Progress { time: t, t_end, steps, particles, dt, wall_s, snapshots_left });
             if let Control::Stop(reason) = control {
                 self.sync()?;
                 return Err(RunError::Interrupted { time: t, reason });

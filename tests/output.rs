@@ -147,8 +147,65 @@ fn a_run_whose_snapshots_may_not_fit_is_warned_of() {
     let warning = |free| debris_sph::output::disk_warning(39_659, 31, free, &dir, "`RESUME`", "NONE");
     assert_eq!(warning(62_800_000), None);
     let w = warning(10_000_000).unwrap();
-    assert!(w.starts_with("31 snapshots of 39659 particles take up to 62.7 MB uncompressed and 10.0 MB are free on "), "{w}");
+    assert!(w.starts_with("31 more snapshots of 39659 particles take up to 62.7 MB uncompressed and 10.0 MB are free on "), "{w}");
     assert!(w.ends_with("a run that fills the disk stops, and `RESUME` continues it once space is freed (NONE writes none)"), "{w}");
+    // What a run still writes: every 0.01 s to 0.3 s, 31 from the start (the first at t = 0),
+    // 30 once it has begun, 29 after its output at 0.01 s, none at the end or without an interval.
+    use debris_sph::output::{snapshot_count, snapshots_after};
+    assert_eq!(snapshot_count(0.3, 0.01), 31);
+    assert_eq!(snapshots_after(1e-5, 0.3, 0.01), 30);
+    assert_eq!(snapshots_after(0.0099, 0.3, 0.01), 30);
+    assert_eq!(snapshots_after(0.0101, 0.3, 0.01), 29);
+    assert_eq!(snapshots_after(0.295, 0.3, 0.01), 1);
+    assert_eq!(snapshots_after(0.3, 0.3, 0.01), 0);
+    assert_eq!(snapshots_after(0.1, 0.3, 0.0), 0);
+}
+
+type Ran = Result<run::RunSummary, run::RunFailure>;
+
+/// `go` (a run or a resume) given `progress` with the disk check around it, stopped at its first
+/// report: the warnings and that report.
+fn stopped_at_first_report(dir: &std::path::Path, go: impl FnOnce(&mut dyn FnMut(&run::Progress) -> run::Control) -> Ran) -> (Vec<String>, run::Progress) {
+    let (mut warnings, mut at) = (Vec::new(), None);
+    let mut stop = |p: &run::Progress| {
+        at.get_or_insert(*p);
+        run::Control::Stop("test".into())
+    };
+    let mut progress = run::with_disk_check(dir, "R", "N", |w| warnings.push(w), &mut stop);
+    let failure = go(&mut progress).unwrap_err();
+    drop(progress);
+    assert!(matches!(failure.error, run::RunError::Interrupted { .. }), "{}", failure.error);
+    (warnings, at.unwrap())
+}
+
+/// The disk check ([`run::with_disk_check`]) warns once, after the first step, of the snapshots
+/// the run still writes: for a fresh run and for a resumed one (which writes them as the run it
+/// continues did), and never for a run without snapshots.
+#[test]
+fn fresh_and_resumed_runs_are_warned_of_the_snapshots_they_still_write() {
+    // An output every nanosecond to 10 s: about 1e10 snapshots, more than any disk holds.
+    let text = TINY.replace("t_end = 0.05", "t_end = 10.0").replace("output_interval = 0.01", "output_interval = 1e-9");
+    let case = Case::from_text(&text, "tiny.toml").unwrap();
+    for snapshots in [true, false] {
+        let dir = out_dir(if snapshots { "disk-check-resume" } else { "disk-check-none" });
+        let opts = RunOptions { out_dir: dir.clone(), snapshots };
+        let (fresh, p) = stopped_at_first_report(&dir, |progress| run::run(&case, &opts, progress));
+        let (resumed, q) = stopped_at_first_report(&dir, |progress| run::resume(&dir, progress));
+        assert!(q.time > p.time && q.steps == p.steps + 1, "the resumed run went on: {p:?}, then {q:?}");
+        if snapshots {
+            for (w, p) in [(&fresh, p), (&resumed, q)] {
+                let n = debris_sph::output::snapshots_after(p.time, 10.0, 1e-9);
+                assert!(n > 9_999_000_000 && p.snapshots_left == n, "{p:?}");
+                assert_eq!(w.len(), 1, "{w:?}");
+                assert!(w[0].starts_with(&format!("{n} more snapshots of {} particles take up to ", p.particles)), "{}", w[0]);
+                assert!(w[0].ends_with("and R continues it once space is freed (N writes none)"), "{}", w[0]);
+            }
+        } else {
+            assert_eq!((p.snapshots_left, q.snapshots_left), (0, 0));
+            assert!(fresh.is_empty() && resumed.is_empty(), "{fresh:?} {resumed:?}");
+        }
+        let _ = std::fs::remove_dir_all(dir);
+    }
 }
 
 /// A run that ends between two outputs takes one more gauge sample at its end, unless its last

@@ -51,10 +51,17 @@ pub fn snapshot_size(case: &Case, built: &BuiltCase) -> Result<SnapshotSize, Out
 /// Snapshots a run to `t_end` writes every `interval` (s): one at the start, one at each
 /// interval, and one at the end where the last interval falls short of it.
 pub fn snapshot_count(t_end: f64, interval: f64) -> u64 {
-    if interval > 0.0 && t_end > 0.0 {
-        (t_end / interval - 1e-9).ceil() as u64 + 1
+    1 + snapshots_after(0.0, t_end, interval)
+}
+
+/// Snapshots a run at time `t` (s) still writes on its way to `t_end` every `interval` (s):
+/// one at each output time after `t` and one at the end where the last interval falls short of
+/// it (a step longer than the interval writes one for several, so this bounds them).
+pub fn snapshots_after(t: f64, t_end: f64, interval: f64) -> u64 {
+    if interval > 0.0 && t_end > t {
+        ((t_end - t) / interval - 1e-9).ceil() as u64
     } else {
-        1
+        0
     }
 }
 
@@ -74,8 +81,8 @@ pub fn free_bytes(dir: &Path) -> std::io::Result<u64> {
     Ok(st.f_bavail as u64 * st.f_frsize as u64)
 }
 
-/// The warning for a run whose snapshots (`snapshots` left to write, `particles` each) may not
-/// fit in `free` bytes uncompressed; none where they do. `resume` and `none` name, in the
+/// The warning for a run whose snapshots (`snapshots` still to write, `particles` each) may
+/// not fit in `free` bytes uncompressed; none where they do. `resume` and `none` name, in the
 /// caller's terms, how to continue a stopped run and how to write no snapshots (the CLI's
 /// `debris-sph run --resume` and `--no-snapshots`, Python's `debris_sph.resume(out)` and
 /// `snapshots=False`).
@@ -83,7 +90,7 @@ pub fn disk_warning(particles: usize, snapshots: u64, free: u64, dir: &Path, res
     let bound = particles as u64 * SNAPSHOT_BYTES_PER_PARTICLE * snapshots;
     (bound > free).then(|| {
         format!(
-            "{snapshots} snapshots of {particles} particles take up to {:.1} MB uncompressed and {:.1} MB are free on {}; \
+            "{snapshots} more snapshots of {particles} particles take up to {:.1} MB uncompressed and {:.1} MB are free on {}; \
              a run that fills the disk stops, and {resume} continues it once space is freed ({none} writes none)",
             bound as f64 / 1e6,
             free as f64 / 1e6,

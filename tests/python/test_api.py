@@ -307,6 +307,12 @@ def test_a_run_whose_snapshots_cannot_fit_warns_after_its_first_step(tmp_path):
         with pytest.raises(Stop):
             ds.run(case, threads=1, out=tmp_path, progress=stop, every=0.0)
     assert len([w for w in seen if issubclass(w.category, UserWarning)]) == 1
+    # Resumed from the checkpoint the stop left, the run warns of the snapshots it still writes.
+    with pytest.warns(UserWarning, match=r"^\d+ more snapshots of \d+ particles take up to .* `debris_sph.resume\(out\)` continues it") as seen:
+        with pytest.raises(Stop):
+            ds.resume(tmp_path, threads=1, progress=stop, every=0.0)
+    assert len([w for w in seen if issubclass(w.category, UserWarning)]) == 1
+    assert seen[0].filename == __file__
     # Without snapshots, or with the case's own interval, no warning.
     with warnings.catch_warnings():
         warnings.simplefilter("error", UserWarning)

@@ -283,7 +283,7 @@ fn run_case<'py>(
         let warn = |w| {
             let _ = warn_tx.send(w);
         };
-        let mut checked_progress = runner::with_disk_check(&inner, &opts, "`debris_sph.resume(out)`", "`snapshots=False`", warn, on_progress);
+        let mut checked_progress = runner::with_disk_check(&opts.out_dir, "`debris_sph.resume(out)`", "`snapshots=False`", warn, on_progress);
         if gpu {
             runner::run_gpu(&inner, &opts, &mut checked_progress)
         } else {
@@ -304,7 +304,15 @@ fn run_finished(p: &Progress) -> bool {
 #[pyfunction(name = "resume")]
 #[pyo3(signature = (out, threads = None, callback = None, every = 0.2))]
 fn resume_run<'py>(py: Python<'py>, out: PathBuf, threads: Option<usize>, callback: Option<Py<PyAny>>, every: f64) -> PyResult<Bound<'py, PyDict>> {
-    let r = drive(py, threads, callback, every, progress_dict, run_finished, None, move |on_progress| runner::resume(&out, on_progress))?;
+    // The disk check as in `run`, for the snapshots still to write.
+    let (warn_tx, warn_rx) = mpsc::channel::<String>();
+    let r = drive(py, threads, callback, every, progress_dict, run_finished, Some(warn_rx), move |on_progress| {
+        let warn = |w| {
+            let _ = warn_tx.send(w);
+        };
+        let mut checked_progress = runner::with_disk_check(&out, "`debris_sph.resume(out)`", "a run with `snapshots=False`", warn, on_progress);
+        runner::resume(&out, &mut checked_progress)
+    })?;
     run_result(py, r)
 }
 
