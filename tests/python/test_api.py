@@ -214,7 +214,7 @@ def test_the_particles_of_a_case_come_back_as_numpy_arrays():
     assert np.allclose(box.mean(axis=0), [0.4, 0.0, 0.025], atol=1e-9)
 
 
-def test_an_interrupted_run_resumes_to_the_same_bits(tmp_path):
+def test_an_interrupted_run_resumes_to_the_same_bits(tmp_path, capfd):
     full, cut = tmp_path / "full", tmp_path / "cut"
     ds.run(TINY, threads=2, out=full, progress=False)
 
@@ -225,8 +225,11 @@ def test_an_interrupted_run_resumes_to_the_same_bits(tmp_path):
     with pytest.raises(KeyboardInterrupt):
         ds.run(TINY, threads=2, out=cut, progress=interrupt, every=0.0)
     assert (cut / "tiny-2d.checkpoint.h5").exists()
+    capfd.readouterr()
     r = ds.resume(cut, threads=2)
     assert r.status == "finished" and not (cut / "tiny-2d.checkpoint.h5").exists()
+    # progress=True (the default): a tqdm bar whose length, t_end = 0.1 s, came from the checkpoint.
+    assert "0.1000/0.1000 s" in capfd.readouterr().err
     with h5py.File(full / "tiny-2d.h5") as a, h5py.File(cut / "tiny-2d.h5") as b:
         assert a["run"].attrs["steps"] == b["run"].attrs["steps"]
         assert sorted(a["snapshots"]) == sorted(b["snapshots"])

@@ -11,19 +11,36 @@ from ._result import Result
 Progress = Dict[str, Any]
 
 
-def _tqdm_callback(t_end: float):
+def _tqdm_callback(t_end: Optional[float]):
+    """A callback that draws a tqdm bar over simulated time, and the function that closes the
+    bar; with `t_end` None (a resumed run, whose t_end is in its checkpoint) the bar starts at
+    the first report, which gives its length. (None, None) without tqdm."""
     try:
         from tqdm.auto import tqdm
     except ImportError:
         return None, None
-    bar = tqdm(total=t_end, unit="s", unit_scale=True, desc="simulated", bar_format="{l_bar}{bar}| {n:.4f}/{total:.4f} s [{elapsed}<{remaining}]")
+    bars = []
+
+    def start(total: float) -> None:
+        bar_format = "{l_bar}{bar}| {n:.4f}/{total:.4f} s [{elapsed}<{remaining}]"
+        bars.append(tqdm(total=total, unit="s", unit_scale=True, desc="simulated", bar_format=bar_format))
+
+    if t_end is not None:
+        start(t_end)
 
     def update(p: Progress) -> None:
-        bar.n = min(p["time"], t_end)
+        if not bars:
+            start(p["t_end"])
+        bar = bars[0]
+        bar.n = min(p["time"], bar.total)
         bar.set_postfix(steps=p["steps"], particles=p["particles"], refresh=False)
         bar.refresh()
 
-    return update, bar
+    def close() -> None:
+        for bar in bars:
+            bar.close()
+
+    return update, close
 
 
 def run(
@@ -57,17 +74,17 @@ def run(
     if backend not in ("cpu", "gpu"):
         raise ValueError(f"backend {backend!r}: 'cpu' or 'gpu'")
     out_dir = os.fspath(out) if out is not None else os.path.join("out", case.name)
-    bar = None
+    close = None
     callback = None
     if callable(progress):
         callback = progress
     elif progress:
-        callback, bar = _tqdm_callback(case.t_end)
+        callback, close = _tqdm_callback(case.t_end)
     try:
         summary = _native.run(case._native, out_dir, threads=threads, snapshots=snapshots, callback=callback, every=every, backend=backend)
     finally:
-        if bar is not None:
-            bar.close()
+        if close is not None:
+            close()
     return Result(summary["output"], summary=summary)
 
 
@@ -88,6 +105,15 @@ def resume(
     :func:`run`; as :func:`run` does, it warns (``UserWarning``) after its first step where the
     snapshots it still writes may not fit in the folder's free space.
     """
-    callback = progress if callable(progress) else None
-    summary = _native.resume(os.fspath(out), threads=threads, callback=callback, every=every)
+    close = None
+    callback = None
+    if callable(progress):
+        callback = progress
+    elif progress:
+        callback, close = _tqdm_callback(None)
+    try:
+        summary = _native.resume(os.fspath(out), threads=threads, callback=callback, every=every)
+    finally:
+        if close is not None:
+            close()
     return Result(summary["output"], summary=summary)
