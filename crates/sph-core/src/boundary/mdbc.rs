@@ -154,73 +154,85 @@ pub fn compute(level: SimdLevel, scan: CandidateScan, c: &MdbcConstants, inp: &M
         .for_each(|(chunk, (((((rho, vx), vy), vz), on), fo))| {
             let mut o = ChunkOut { rho, vx, vy, vz, on, fo };
             with_neighbours(|nb| {
-                // With the grouped scan, the ghost nodes inside the grid wait in `todo` and are
-                // summed by group after the loop.
-                let grouped = level >= SimdLevel::Avx2 && scan == CandidateScan::Grouped;
-                let nowhere = Ghost { ghost: [0.0; 3], normal: [0.0; 3], cell: 0, point: [0.0; 3] };
-                let mut todo = [Waiting { key: 0, k: 0, node: nowhere, slip: Slip::Vel0 }; CHUNK];
-                let mut waiting = 0;
-                for k in 0..o.rho.len() {
-                    let b = chunk * CHUNK + k;
-                    let p = inp.particles;
-                    if !p.kind[b].is_solid() {
-                        continue;
-                    }
-                    let BoundaryCondition::Mdbc(slip) = inp.conditions[p.object[b] as usize] else {
-                        continue;
-                    };
-                    // Only particles that fluid can reach matter: none of the cells around b holding
-                    // fluid, no fluid particle is within 2h of it. Such a particle rests at ρ0 (and
-                    // v2 switches it off).
-                    if !inp.grid.fluid_in_reach(b) {
-                        let w = inp.poses[p.object[b] as usize].velocity_at(p.pos.get(b));
-                        let rest = Resolved { rho: c.rho0 as f32, vel: w.map(|v| v as f32), on: slip == Slip::Vel0, first_order: false };
-                        o.put(k, c, &rest);
-                        continue;
-                    }
-                    if grouped {
-                        let g = locate(inp, b);
-                        let cs = inp.grid.shape.cell_size as f32;
-                        if g.point.iter().all(|&v| (0.0..=cs).contains(&v)) {
-                            todo[waiting] = Waiting { key: g.cell, k: k as u32, node: g, slip };
-                            waiting += 1;
+                with_waiting(|todo| {
+                    // With the grouped scan, the ghost nodes inside the grid wait in `todo` and are
+                    // summed by group after the loop.
+                    let grouped = level >= SimdLevel::Avx2 && scan == CandidateScan::Grouped;
+                    for k in 0..o.rho.len() {
+                        let b = chunk * CHUNK + k;
+                        let p = inp.particles;
+                        if !p.kind[b].is_solid() {
                             continue;
                         }
-                    }
-                    let sums = match level {
-                        // SAFETY: `level` only names instruction sets detected on this CPU.
-                        #[cfg(target_arch = "x86_64")]
-                        SimdLevel::Avx512 => unsafe { ghost_sums_avx512(c, inp, b, slip, nb) },
-                        #[cfg(target_arch = "x86_64")]
-                        SimdLevel::Avx2 => unsafe { ghost_sums_avx2(c, inp, b, slip, nb) },
-                        _ => ghost_sums::<{ scan::SCALAR }>(c, inp, b, slip, nb),
-                    };
-                    o.put(k, c, &resolve(c, slip, &sums));
-                }
-                #[cfg(target_arch = "x86_64")]
-                if waiting > 0 {
-                    let todo = &mut todo[..waiting];
-                    todo.sort_unstable_by_key(|t| (t.key, t.k));
-                    let mut store = |k: usize, slip: Slip, sums: &GhostSums| o.put(k, c, &resolve(c, slip, sums));
-                    with_group_candidates(|gc| {
-                        let mut i = 0;
-                        while i < todo.len() {
-                            let j = i + todo[i..].iter().take_while(|t| t.key == todo[i].key).count();
-                            let group = &todo[i..j];
-                            // SAFETY: `level` (AVX-512 or AVX2 when `grouped`) was detected on this CPU.
-                            unsafe {
-                                if level == SimdLevel::Avx512 {
-                                    ghost_group_avx512(c, inp, chunk * CHUNK, group, nb, gc, &mut store)
-                                } else {
-                                    ghost_group_avx2(c, inp, chunk * CHUNK, group, nb, gc, &mut store)
-                                }
-                            };
-                            i = j;
+                        let BoundaryCondition::Mdbc(slip) = inp.conditions[p.object[b] as usize] else {
+                            continue;
+                        };
+                        // Only particles that fluid can reach matter: none of the cells around b holding
+                        // fluid, no fluid particle is within 2h of it. Such a particle rests at ρ0 (and
+                        // v2 switches it off).
+                        if !inp.grid.fluid_in_reach(b) {
+                            let w = inp.poses[p.object[b] as usize].velocity_at(p.pos.get(b));
+                            let rest = Resolved { rho: c.rho0 as f32, vel: w.map(|v| v as f32), on: slip == Slip::Vel0, first_order: false };
+                            o.put(k, c, &rest);
+                            continue;
                         }
-                    });
-                }
+                        if grouped {
+                            let g = locate(inp, b);
+                            let cs = inp.grid.shape.cell_size as f32;
+                            if g.point.iter().all(|&v| (0.0..=cs).contains(&v)) {
+                                todo.push(Waiting { key: g.cell, k: k as u32, node: g, slip });
+                                continue;
+                            }
+                        }
+                        let sums = match level {
+                            // SAFETY: `level` only names instruction sets detected on this CPU.
+                            #[cfg(target_arch = "x86_64")]
+                            SimdLevel::Avx512 => unsafe { ghost_sums_avx512(c, inp, b, slip, nb) },
+                            #[cfg(target_arch = "x86_64")]
+                            SimdLevel::Avx2 => unsafe { ghost_sums_avx2(c, inp, b, slip, nb) },
+                            _ => ghost_sums::<{ scan::SCALAR }>(c, inp, b, slip, nb),
+                        };
+                        o.put(k, c, &resolve(c, slip, &sums));
+                    }
+                    #[cfg(target_arch = "x86_64")]
+                    if !todo.is_empty() {
+                        todo.sort_unstable_by_key(|t| (t.key, t.k));
+                        let mut store = |k: usize, slip: Slip, sums: &GhostSums| o.put(k, c, &resolve(c, slip, sums));
+                        with_group_candidates(|gc| {
+                            let mut i = 0;
+                            while i < todo.len() {
+                                let j = i + todo[i..].iter().take_while(|t| t.key == todo[i].key).count();
+                                let group = &todo[i..j];
+                                // SAFETY: `level` (AVX-512 or AVX2 when `grouped`) was detected on this CPU.
+                                unsafe {
+                                    if level == SimdLevel::Avx512 {
+                                        ghost_group_avx512(c, inp, chunk * CHUNK, group, nb, gc, &mut store)
+                                    } else {
+                                        ghost_group_avx2(c, inp, chunk * CHUNK, group, nb, gc, &mut store)
+                                    }
+                                };
+                                i = j;
+                            }
+                        });
+                    }
+                })
             })
         });
+}
+
+thread_local! {
+    /// Each thread's list of ghost nodes waiting for their group, reused by every task (a list
+    /// made per task of 128 particles was 10 KB zeroed for each, ~1 % of an mDBC run).
+    static WAITING: std::cell::RefCell<Vec<Waiting>> = std::cell::RefCell::new(Vec::with_capacity(CHUNK));
+}
+
+/// Run `f` with this thread's (emptied) list of waiting ghost nodes; not re-entrant.
+fn with_waiting<R>(f: impl FnOnce(&mut Vec<Waiting>) -> R) -> R {
+    WAITING.with(|w| {
+        let mut todo = w.borrow_mut();
+        todo.clear();
+        f(&mut todo)
+    })
 }
 
 /// What the ghost sums read: the pass's input and each particle's volume m/ρ (m³), computed once
