@@ -16,6 +16,7 @@
 use crate::params::Dim;
 use crate::particles::ParticleKind;
 use crate::reorder::{MovedRuns, Reorder};
+use crate::simd::SimdLevel;
 use crate::soa::Soa3;
 use rayon::prelude::*;
 use std::ops::Range;
@@ -41,10 +42,16 @@ impl GridShape {
     /// Cell coordinates of a point, clamped to the grid.
     #[inline]
     pub fn coords_of(&self, p: [f64; 3]) -> [u32; 3] {
-        // ⌊(p − origin)/cell⌋: the conversion truncates, which above 0 is the floor, and
-        // saturates, so that at or below 0, and NaN, give 0 (inline and branch-free, where
-        // `f64::floor` is a libm call on the baseline target). y is 0 in 2D, where dims[1] = 1.
-        let c = |a: usize| (((p[a] - self.origin[a]) / self.cell_size) as u32).min(self.dims[a] - 1);
+        // ⌊(p − origin)/cell⌋ clamped to [0, dims − 1] first (NaN gives 0: `max` returns the
+        // other operand), then truncated, which there is the floor: inline and branch-free, where
+        // `f64::floor` is a libm call on the baseline target, and a conversion the vector levels
+        // compile wide (Rust's saturating `as` stays scalar there). y is 0 in 2D, where
+        // dims[1] = 1.
+        let c = |a: usize| {
+            let t = ((p[a] - self.origin[a]) / self.cell_size).max(0.0).min((self.dims[a] - 1) as f64);
+            // SAFETY: t is finite and in [0, dims − 1], which i32 holds.
+            unsafe { t.to_int_unchecked::<i32>() as u32 }
+        };
         [c(0), c(1), c(2)]
     }
 
@@ -73,6 +80,71 @@ impl GridShape {
         let hi = (self.dims[a] - 1 - c[a]).min(self.reach) as i32;
         lo..hi + 1
     }
+}
+
+/// What [`cell_keys`] reads: one task's particles (positions, m; kinds; removal flags) and the
+/// grid.
+struct KeyInput<'a> {
+    shape: &'a GridShape,
+    /// The removal bin's key (twice the cell count).
+    bins: usize,
+    x: &'a [f64],
+    y: &'a [f64],
+    z: &'a [f64],
+    kind: &'a [ParticleKind],
+    remove: &'a [u8],
+}
+
+/// What [`cell_keys`] writes: each particle's sort key and its position relative to its cell's
+/// corner (m).
+struct KeyOutput<'a> {
+    keys: &'a mut [u32],
+    cx: &'a mut [f32],
+    cy: &'a mut [f32],
+    cz: &'a mut [f32],
+}
+
+/// Each particle's key — 2·cell, + 1 for a boundary particle, the removal bin for one flagged
+/// for removal — and its position relative to its cell's corner. A plain loop that the vector
+/// levels compile wide: the same divisions and subtractions lane by lane, so the same bits
+/// at every level.
+#[inline(always)]
+fn cell_keys(inp: &KeyInput, out: KeyOutput) {
+    let KeyInput { shape, bins, x, y, z, kind, remove } = *inp;
+    let KeyOutput { keys, cx, cy, cz } = out;
+    // Every slice cut to one length, so that the loop has no bounds checks to keep it scalar.
+    let n = keys.len();
+    let (x, y, z, kind, remove, cx, cy, cz) = (&x[..n], &y[..n], &z[..n], &kind[..n], &remove[..n], &mut cx[..n], &mut cy[..n], &mut cz[..n]);
+    for j in 0..n {
+        let c = shape.coords_of([x[j], y[j], z[j]]);
+        let cell = shape.index(c);
+        keys[j] = if remove[j] != 0 { bins as u32 } else { 2 * cell + (kind[j] != ParticleKind::Fluid) as u32 };
+        let o = shape.corner(c);
+        cx[j] = (x[j] - o[0]) as f32;
+        cy[j] = (y[j] - o[1]) as f32;
+        cz[j] = (z[j] - o[2]) as f32;
+    }
+}
+
+/// [`cell_keys`] compiled for AVX-512 (8 divisions a vector; a one-thread anchor profile had the
+/// baseline loop at 1.7 % of the run).
+///
+/// # Safety
+/// The CPU must have AVX-512 F, DQ, VL and BW.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx512bw,avx2")]
+unsafe fn cell_keys_avx512(inp: &KeyInput, out: KeyOutput) {
+    cell_keys(inp, out)
+}
+
+/// [`cell_keys`] compiled for AVX2.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn cell_keys_avx2(inp: &KeyInput, out: KeyOutput) {
+    cell_keys(inp, out)
 }
 
 #[derive(Clone, Debug)]
@@ -157,17 +229,19 @@ impl CellGrid {
         const TASK: usize = 4096;
         let (px, py, pz) = self.posc.split_mut();
         let chunks = self.keys.par_chunks_mut(TASK).zip(px.par_chunks_mut(TASK)).zip(py.par_chunks_mut(TASK)).zip(pz.par_chunks_mut(TASK));
+        let level = crate::simd::level();
         chunks.enumerate().for_each(|(t, (((keys, cx), cy), cz))| {
             let r = t * TASK..t * TASK + keys.len();
-            let (x, y, z, kind, remove) = (&pos.x[r.clone()], &pos.y[r.clone()], &pos.z[r.clone()], &kind[r.clone()], &remove[r]);
-            for j in 0..keys.len() {
-                let c = shape.coords_of([x[j], y[j], z[j]]);
-                let cell = shape.index(c);
-                keys[j] = if remove[j] != 0 { bins as u32 } else { 2 * cell + (kind[j] != ParticleKind::Fluid) as u32 };
-                let o = shape.corner(c);
-                cx[j] = (x[j] - o[0]) as f32;
-                cy[j] = (y[j] - o[1]) as f32;
-                cz[j] = (z[j] - o[2]) as f32;
+            let inp =
+                KeyInput { shape: &shape, bins, x: &pos.x[r.clone()], y: &pos.y[r.clone()], z: &pos.z[r.clone()], kind: &kind[r.clone()], remove: &remove[r] };
+            let out = KeyOutput { keys, cx, cy, cz };
+            match level {
+                // SAFETY: `level` only names instruction sets detected on this CPU.
+                #[cfg(target_arch = "x86_64")]
+                SimdLevel::Avx512 => unsafe { cell_keys_avx512(&inp, out) },
+                #[cfg(target_arch = "x86_64")]
+                SimdLevel::Avx2 => unsafe { cell_keys_avx2(&inp, out) },
+                _ => cell_keys(&inp, out),
             }
         });
         self.counts.iter_mut().for_each(|c| *c = 0);

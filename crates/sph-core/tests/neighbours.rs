@@ -283,3 +283,27 @@ fn reordering_by_the_moved_stretches_equals_the_full_gather() {
     }
     assert_eq!(stretches_used, 7, "of 7 sorts after a drift");
 }
+
+/// A point's cell is ⌊(p − origin)/cell⌋ clamped to the grid, as the saturating conversion
+/// `((p − origin)/cell as u32).min(dims − 1)` gives it: on and beside cell borders, outside the
+/// grid on either side, at ±∞ and for NaN.
+#[test]
+fn a_point_s_cell_is_its_floor_clamped_to_the_grid() {
+    use sph_core::neighbours::GridShape;
+    let shape = GridShape { origin: [-1.5, 0.0, 2.0], cell_size: 0.052, dims: [40, 1, 17], reach: 1 };
+    let saturating = |p: [f64; 3]| -> [u32; 3] { std::array::from_fn(|a| (((p[a] - shape.origin[a]) / shape.cell_size) as u32).min(shape.dims[a] - 1)) };
+    let mut rng = Rng(11);
+    let mut values: Vec<f64> = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.0, 0.0, f64::MAX, f64::MIN, 1e300, -1e300];
+    for a in [0, 2] {
+        for k in 0..=shape.dims[a] + 2 {
+            let border = shape.origin[a] + k as f64 * shape.cell_size;
+            values.extend([border, border.next_up(), border.next_down(), border - 0.5 * shape.cell_size]);
+        }
+        values.extend((0..2000).map(|_| shape.origin[a] + (rng.next() * 1.4 - 0.2) * shape.dims[a] as f64 * shape.cell_size));
+    }
+    for &v in &values {
+        for p in [[v, 0.0, v], [v, v, 2.1], [-1.4, 0.3, v]] {
+            assert_eq!(shape.coords_of(p), saturating(p), "{p:?}");
+        }
+    }
+}
