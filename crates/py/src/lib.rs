@@ -280,10 +280,7 @@ fn run_case<'py>(
     // The CLI's disk check after the first step, raised in Python as a UserWarning.
     let (warn_tx, warn_rx) = mpsc::channel::<String>();
     let r = drive(py, threads, callback, every, progress_dict, run_finished, Some(warn_rx), move |on_progress| {
-        let warn = |w| {
-            let _ = warn_tx.send(w);
-        };
-        let mut checked_progress = runner::with_disk_check(&opts.out_dir, "`debris_sph.resume(out)`", "`snapshots=False`", warn, on_progress);
+        let mut checked_progress = with_disk_check(&opts.out_dir, "`snapshots=False`", warn_tx, on_progress);
         if gpu {
             runner::run_gpu(&inner, &opts, &mut checked_progress)
         } else {
@@ -307,13 +304,24 @@ fn resume_run<'py>(py: Python<'py>, out: PathBuf, threads: Option<usize>, callba
     // The disk check as in `run`, for the snapshots still to write.
     let (warn_tx, warn_rx) = mpsc::channel::<String>();
     let r = drive(py, threads, callback, every, progress_dict, run_finished, Some(warn_rx), move |on_progress| {
-        let warn = |w| {
-            let _ = warn_tx.send(w);
-        };
-        let mut checked_progress = runner::with_disk_check(&out, "`debris_sph.resume(out)`", "a run with `snapshots=False`", warn, on_progress);
+        let mut checked_progress = with_disk_check(&out, "a run with `snapshots=False`", warn_tx, on_progress);
         runner::resume(&out, &mut checked_progress)
     })?;
     run_result(py, r)
+}
+
+/// The run's disk check ([`runner::with_disk_check`]) in Python's words, each warning sent to
+/// `warnings`, which [`drive`] raises as a UserWarning; `no_snapshots` says how a run writes none.
+fn with_disk_check<'a>(
+    dir: &'a std::path::Path,
+    no_snapshots: &'a str,
+    warnings: mpsc::Sender<String>,
+    progress: &'a mut dyn FnMut(&Progress) -> Control,
+) -> impl FnMut(&Progress) -> Control + 'a {
+    let warn = move |w| {
+        let _ = warnings.send(w);
+    };
+    runner::with_disk_check(dir, "`debris_sph.resume(out)`", no_snapshots, warn, progress)
 }
 
 fn run_result<'py>(py: Python<'py>, r: Result<RunSummary, runner::RunFailure>) -> PyResult<Bound<'py, PyDict>> {

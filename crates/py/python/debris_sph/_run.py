@@ -43,6 +43,16 @@ def _tqdm_callback(t_end: Optional[float]):
     return update, close
 
 
+def _progress(progress: Union[bool, Callable[[Progress], Any]], t_end: Optional[float]):
+    """The native callback for `progress` (a callable as given, a tqdm bar for True, none for
+    False) and the function that closes its bar, or None."""
+    if callable(progress):
+        return progress, None
+    if progress:
+        return _tqdm_callback(t_end)
+    return None, None
+
+
 def run(
     case: Union[Case, str, "os.PathLike[str]"],
     backend: str = "cpu",
@@ -74,12 +84,7 @@ def run(
     if backend not in ("cpu", "gpu"):
         raise ValueError(f"backend {backend!r}: 'cpu' or 'gpu'")
     out_dir = os.fspath(out) if out is not None else os.path.join("out", case.name)
-    close = None
-    callback = None
-    if callable(progress):
-        callback = progress
-    elif progress:
-        callback, close = _tqdm_callback(case.t_end)
+    callback, close = _progress(progress, case.t_end)
     try:
         summary = _native.run(case._native, out_dir, threads=threads, snapshots=snapshots, callback=callback, every=every, backend=backend)
     finally:
@@ -105,12 +110,7 @@ def resume(
     :func:`run`; as :func:`run` does, it warns (``UserWarning``) after its first step where the
     snapshots it still writes may not fit in the folder's free space.
     """
-    close = None
-    callback = None
-    if callable(progress):
-        callback = progress
-    elif progress:
-        callback, close = _tqdm_callback(None)
+    callback, close = _progress(progress, None)
     try:
         summary = _native.resume(os.fspath(out), threads=threads, callback=callback, every=every)
     finally:
