@@ -84,6 +84,11 @@ impl GpuStepper {
         self.sim.stats().steps
     }
 
+    /// Slots of the GPU's particle set (removed particles keep theirs).
+    pub fn slots(&self) -> usize {
+        self.sim.len()
+    }
+
     /// Particles still in the simulation.
     pub fn particles(&self) -> usize {
         self.sim.len() - self.sim.stats().removed as usize

@@ -7,7 +7,7 @@
 use crate::case::{BuiltCase, Case, CaseError, GaugeDef, GaugeKind};
 use crate::gpu_run::GpuStepper;
 pub use crate::output::RUN_FORMAT_VERSION;
-use crate::output::{checkpoint_path, Checkpoint, GaugeValues, LoopState, OutputError, RunWriter};
+use crate::output::{checkpoint_path, Checkpoint, CheckpointSize, GaugeValues, LoopState, OutputError, RunWriter};
 use sph_core::measure::gauges::point_values;
 use sph_core::{SimError, Simulation};
 use std::path::{Path, PathBuf};
@@ -69,6 +69,10 @@ pub struct Progress {
     /// Snapshots the run still writes on its way to t_end (0 when it writes none;
     /// [`crate::output::snapshots_after`]).
     pub snapshots_left: u64,
+    /// A bound of one checkpoint of the run as it stands, bytes
+    /// ([`crate::output::CheckpointSize::bytes`]; written at every output interval and when
+    /// the run is interrupted).
+    pub checkpoint_bytes: u64,
 }
 
 /// What a run did.
@@ -189,8 +193,9 @@ pub fn cpu_time_s() -> f64 {
 
 /// `progress`, and after the first step (the output folder made, the particles counted) one call
 /// of `warn` where the snapshots the run still writes into `dir` ([`Progress::snapshots_left`])
-/// may not fit in its free space ([`crate::output::disk_warning`], whose advice `resume` and
-/// `no_snapshots` word in the caller's terms). For fresh and resumed runs, the CLI and Python
+/// and its checkpoints ([`Progress::checkpoint_bytes`]) may not fit in its free space
+/// ([`crate::output::disk_warning`], whose advice `resume` and `no_snapshots` word in the
+/// caller's terms). For fresh and resumed runs, with or without snapshots, the CLI and Python
 /// alike.
 pub fn with_disk_check<'a>(
     dir: &'a Path,
@@ -203,8 +208,10 @@ pub fn with_disk_check<'a>(
     move |p: &Progress| {
         if !checked {
             checked = true;
-            let free = if p.snapshots_left > 0 { crate::output::free_bytes(dir).ok() } else { None };
-            if let Some(w) = free.and_then(|free| crate::output::disk_warning(p.particles, p.snapshots_left, free, dir, resume, no_snapshots)) {
+            let free = crate::output::free_bytes(dir).ok();
+            if let Some(w) =
+                free.and_then(|free| crate::output::disk_warning(p.particles, p.snapshots_left, p.checkpoint_bytes, free, dir, resume, no_snapshots))
+            {
                 warn(w);
             }
         }
@@ -315,6 +322,9 @@ struct CheckpointTarget {
     case_toml: String,
     case_origin: String,
     case_dir: Option<PathBuf>,
+    /// The bytes of a checkpoint that do not scale with the particles: the case text, its
+    /// origin and folder, and the floating bodies' state when the loop began.
+    fixed_bytes: usize,
 }
 
 struct Loop {
@@ -335,13 +345,13 @@ struct Loop {
 
 impl Loop {
     fn new(case: &Case, built: BuiltCase, writer: RunWriter, opts: &RunOptions, cursor: Cursor, before: (f64, f64)) -> Result<Loop, RunError> {
-        let checkpoint = CheckpointTarget {
-            path: checkpoint_path(&opts.out_dir, &case.file.name),
-            case_toml: case.to_toml()?,
-            case_origin: case.origin.clone(),
-            // Absolute, so that a resume from another folder finds the case's data files.
-            case_dir: case.base_dir().map(|d| std::fs::canonicalize(d).unwrap_or_else(|_| d.to_path_buf())),
-        };
+        let case_toml = case.to_toml()?;
+        // Absolute, so that a resume from another folder finds the case's data files.
+        let case_dir = case.base_dir().map(|d| std::fs::canonicalize(d).unwrap_or_else(|_| d.to_path_buf()));
+        let bodies = built.simulation.body_dynamics().and_then(|d| d.save_state().ok()).map_or(0, |b| b.len());
+        let fixed_bytes = case_toml.len() + case.origin.len() + case_dir.as_ref().map_or(0, |d| d.as_os_str().len()) + bodies;
+        let checkpoint =
+            CheckpointTarget { path: checkpoint_path(&opts.out_dir, &case.file.name), case_toml, case_origin: case.origin.clone(), case_dir, fixed_bytes };
         Ok(Loop {
             particles_initial: built.simulation.particles().len(),
             writer,
@@ -445,8 +455,9 @@ impl Loop {
                 None => (self.built.simulation.stats().steps, self.built.simulation.particles().len()),
             };
             let snapshots_left = if opts.snapshots { crate::output::snapshots_after(t, t_end, out_dt) } else { 0 };
+            let checkpoint_bytes = self.checkpoint_size().bytes();
             let wall_s = self.start.elapsed().as_secs_f64() + self.before.0;
-            let control = progress(&Progress { time: t, t_end, steps, particles, dt, wall_s, snapshots_left });
+            let control = progress(&Progress { time: t, t_end, steps, particles, dt, wall_s, snapshots_left, checkpoint_bytes });
             if let Control::Stop(reason) = control {
                 self.sync()?;
                 return Err(RunError::Interrupted { time: t, reason });
@@ -463,6 +474,20 @@ impl Loop {
             }
         }
         Ok(())
+    }
+
+    /// What the checkpoint of the present state holds, by count (the floating bodies' state as
+    /// it was when the loop began: it changes only by the contacts it records).
+    fn checkpoint_size(&self) -> CheckpointSize {
+        let sim = &self.built.simulation;
+        CheckpointSize {
+            particles: sim.particles().len(),
+            verlet: matches!(sim.params().settings.integrator, sph_core::Integrator::Verlet { .. }),
+            gpu_slots: self.gpu.as_ref().map_or(0, GpuStepper::slots),
+            removed: sim.removed_log().len(),
+            objects: sim.poses().len(),
+            other_bytes: self.checkpoint.fixed_bytes,
+        }
     }
 
     /// Write the checkpoint of the current (flushed) state.

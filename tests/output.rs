@@ -143,12 +143,17 @@ fn a_run_whose_snapshots_may_not_fit_is_warned_of() {
     let free = debris_sph::output::free_bytes(&dir).unwrap();
     assert!(free > 0);
     assert!(debris_sph::output::free_bytes(std::path::Path::new("/no/such/folder")).is_err());
-    // 31 snapshots of 39,659 particles: 62.7 MB uncompressed.
-    let warning = |free| debris_sph::output::disk_warning(39_659, 31, free, &dir, "`RESUME`", "NONE");
-    assert_eq!(warning(62_800_000), None);
-    let w = warning(10_000_000).unwrap();
-    assert!(w.starts_with("31 more snapshots of 39659 particles take up to 62.7 MB uncompressed and 10.0 MB are free on "), "{w}");
-    assert!(w.ends_with("a run that fills the disk stops, and `RESUME` continues it once space is freed (NONE writes none)"), "{w}");
+    // 31 snapshots of 39,659 particles: 62.7 MB uncompressed; checkpoints of 2.0 MB, two at a time.
+    let warning = |snapshots, free| debris_sph::output::disk_warning(39_659, snapshots, 2_000_000, free, &dir, "`RESUME`", "NONE");
+    assert_eq!(warning(31, 66_800_000), None);
+    let w = warning(31, 66_700_000).unwrap();
+    assert!(w.starts_with("31 more snapshots of 39659 particles take up to 62.7 MB uncompressed, its checkpoints up to 4.0 MB (two while one replaces the other), and 66.7 MB are free on "), "{w}");
+    assert!(w.ends_with("a run that fills the disk stops, and `RESUME` continues it once space is freed (NONE writes no snapshots)"), "{w}");
+    // Without snapshots the checkpoints still need their room.
+    assert_eq!(warning(0, 4_000_000), None);
+    let w = warning(0, 3_999_999).unwrap();
+    assert!(w.starts_with("the run's checkpoints of 39659 particles take up to 4.0 MB (two while one replaces the other) and 4.0 MB are free on "), "{w}");
+    assert!(w.ends_with("a run that fills the disk stops, and `RESUME` continues it once space is freed"), "{w}");
     // What a run still writes: every 0.01 s to 0.3 s, 31 from the start (the first at t = 0),
     // 30 once it has begun, 29 after its output at 0.01 s, none at the end or without an interval.
     use debris_sph::output::{snapshot_count, snapshots_after};
@@ -159,6 +164,43 @@ fn a_run_whose_snapshots_may_not_fit_is_warned_of() {
     assert_eq!(snapshots_after(0.295, 0.3, 0.01), 1);
     assert_eq!(snapshots_after(0.3, 0.3, 0.01), 0);
     assert_eq!(snapshots_after(0.1, 0.3, 0.0), 0);
+}
+
+/// The bound of a checkpoint that the disk check counts (`Progress::checkpoint_bytes`) holds the
+/// file an interrupted run writes, and is not loose by more than HDF5's metadata: with the
+/// symplectic integrator, with Verlet's state at n−1, and with a floating body's rapier world.
+#[test]
+fn the_checkpoint_bound_holds_the_checkpoint_a_run_writes() {
+    let body = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny-body-2d.toml");
+    let cases = [
+        ("symplectic", Case::from_text(TINY, "tiny.toml").unwrap(), "tiny"),
+        ("verlet", Case::from_text(&format!("{TINY}\n[formulation]\nintegrator = \"verlet\"\n"), "tiny.toml").unwrap(), "tiny"),
+        (
+            "body",
+            Case::from_text_in(&std::fs::read_to_string(&body).unwrap(), "tiny-body-2d.toml", body.parent().map(|d| d.to_path_buf())).unwrap(),
+            "tiny-body-2d",
+        ),
+    ];
+    for (what, case, name) in cases {
+        let dir = out_dir(&format!("checkpoint-bound-{what}"));
+        let mut last = None;
+        let stopped = run::run(&case, &RunOptions { out_dir: dir.clone(), snapshots: true }, &mut |p| {
+            last = Some(*p);
+            if p.time > 0.03 {
+                run::Control::Stop("test".into())
+            } else {
+                run::Control::Continue
+            }
+        });
+        assert!(matches!(stopped.unwrap_err().error, run::RunError::Interrupted { .. }), "{what}");
+        let p = last.unwrap();
+        let file = std::fs::metadata(dir.join(format!("{name}.checkpoint.h5"))).unwrap().len();
+        // The bound counts 64 KiB for the metadata: what the file holds besides the data it counts.
+        let metadata = (file + 65_536).saturating_sub(p.checkpoint_bytes);
+        println!("{what}: {} particles, checkpoint {file} B, bound {} B, metadata {metadata} B", p.particles, p.checkpoint_bytes);
+        assert!(file <= p.checkpoint_bytes && p.checkpoint_bytes < file + 65_536, "{what}: {file} B written, {} B bound", p.checkpoint_bytes);
+        let _ = std::fs::remove_dir_all(dir);
+    }
 }
 
 type Ran = Result<run::RunSummary, run::RunFailure>;
@@ -198,10 +240,12 @@ fn fresh_and_resumed_runs_are_warned_of_the_snapshots_they_still_write() {
                 assert!(n > 9_999_000_000 && p.snapshots_left == n, "{p:?}");
                 assert_eq!(w.len(), 1, "{w:?}");
                 assert!(w[0].starts_with(&format!("{n} more snapshots of {} particles take up to ", p.particles)), "{}", w[0]);
-                assert!(w[0].ends_with("and R continues it once space is freed (N writes none)"), "{}", w[0]);
+                assert!(w[0].ends_with("and R continues it once space is freed (N writes no snapshots)"), "{}", w[0]);
             }
         } else {
             assert_eq!((p.snapshots_left, q.snapshots_left), (0, 0));
+            // Its checkpoints are counted still (a few kB here, far below the free space).
+            assert!(p.checkpoint_bytes > 0 && q.checkpoint_bytes > 0, "{p:?} {q:?}");
             assert!(fresh.is_empty() && resumed.is_empty(), "{fresh:?} {resumed:?}");
         }
         let _ = std::fs::remove_dir_all(dir);

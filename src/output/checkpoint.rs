@@ -57,6 +57,52 @@ pub struct Checkpoint {
     pub gpu: Option<GpuState>,
 }
 
+/// What a checkpoint holds, by count, for [`CheckpointSize::bytes`]: the bound of its file
+/// that the disk check of a run adds to its snapshots (`run::with_disk_check`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CheckpointSize {
+    /// Particles of the simulation (of its CPU mirror, for a GPU run).
+    pub particles: usize,
+    /// Whether the Verlet integrator's state at n−1 is kept (it is empty for the symplectic one).
+    pub verlet: bool,
+    /// Slots of the GPU's particle set (0 for a CPU run).
+    pub gpu_slots: usize,
+    /// Particles in the removed-particle log.
+    pub removed: usize,
+    /// Objects, one pose each.
+    pub objects: usize,
+    /// The case text, its origin and folder, and the floating bodies' state, bytes.
+    pub other_bytes: usize,
+}
+
+/// Bytes per particle of `/particles`: id u32, kind u8, object u16, position 3 × f64, velocity
+/// 3 × f32, density f32; with Verlet also velocity and density at n−1, 4 × f32.
+pub const CHECKPOINT_BYTES_PER_PARTICLE: u64 = 4 + 1 + 2 + 24 + 12 + 4;
+const VERLET_BYTES_PER_PARTICLE: u64 = 16;
+/// Bytes per slot of `/gpu`: pos and vel 4 × f32 each, cell and id u32; with Verlet prev 4 × f32.
+const GPU_BYTES_PER_SLOT: u64 = 16 + 16 + 4 + 4;
+/// Bytes per removed particle of `/removed`: id u32, object u16, time f64, position 3 × f64,
+/// density f32, reason u8.
+const REMOVED_BYTES: u64 = 4 + 2 + 8 + 24 + 4 + 1;
+/// HDF5's share of a checkpoint besides the data counted (superblock, groups, dataset headers,
+/// the attributes but the case text): 15.8–28.1 KB in the runs of `tests/output.rs`
+/// (`the_checkpoint_bound_holds_the_checkpoint_a_run_writes`), bounded by this.
+const CHECKPOINT_METADATA_BYTES: u64 = 64 * 1024;
+
+impl CheckpointSize {
+    /// An upper bound of the checkpoint's file, bytes: its datasets, which are stored whole
+    /// (contiguous, uncompressed), and [`CHECKPOINT_METADATA_BYTES`].
+    pub fn bytes(&self) -> u64 {
+        let verlet = if self.verlet { VERLET_BYTES_PER_PARTICLE } else { 0 };
+        self.particles as u64 * (CHECKPOINT_BYTES_PER_PARTICLE + verlet)
+            + self.gpu_slots as u64 * (GPU_BYTES_PER_SLOT + verlet)
+            + self.removed as u64 * REMOVED_BYTES
+            + self.objects as u64 * POSE_WIDTH as u64 * 8
+            + self.other_bytes as u64
+            + CHECKPOINT_METADATA_BYTES
+    }
+}
+
 /// The checkpoint of the run of case `name` in `dir`.
 pub fn checkpoint_path(dir: &Path, name: &str) -> PathBuf {
     dir.join(format!("{name}.checkpoint.h5"))

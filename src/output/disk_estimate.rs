@@ -81,21 +81,33 @@ pub fn free_bytes(dir: &Path) -> std::io::Result<u64> {
     Ok(st.f_bavail as u64 * st.f_frsize as u64)
 }
 
-/// The warning for a run whose snapshots (`snapshots` still to write, `particles` each) may
-/// not fit in `free` bytes uncompressed; none where they do. `resume` and `none` name, in the
-/// caller's terms, how to continue a stopped run and how to write no snapshots (the CLI's
-/// `debris-sph run --resume` and `--no-snapshots`, Python's `debris_sph.resume(out)` and
-/// `snapshots=False`).
-pub fn disk_warning(particles: usize, snapshots: u64, free: u64, dir: &Path, resume: &str, none: &str) -> Option<String> {
-    let bound = particles as u64 * SNAPSHOT_BYTES_PER_PARTICLE * snapshots;
-    (bound > free).then(|| {
-        format!(
-            "{snapshots} more snapshots of {particles} particles take up to {:.1} MB uncompressed and {:.1} MB are free on {}; \
-             a run that fills the disk stops, and {resume} continues it once space is freed ({none} writes none)",
-            bound as f64 / 1e6,
-            free as f64 / 1e6,
-            dir.display()
-        )
+/// The warning for a run whose snapshots (`snapshots` still to write, `particles` each,
+/// uncompressed) and checkpoints (`checkpoint` bytes each, [`crate::output::CheckpointSize`];
+/// twice that while a new one is written beside the last before replacing it) may not fit in
+/// `free` bytes; none where they do. `resume` and `none` name, in the caller's terms, how to
+/// continue a stopped run and how to write no snapshots (the CLI's `debris-sph run --resume`
+/// and `--no-snapshots`, Python's `debris_sph.resume(out)` and `snapshots=False`).
+pub fn disk_warning(particles: usize, snapshots: u64, checkpoint: u64, free: u64, dir: &Path, resume: &str, none: &str) -> Option<String> {
+    let data = particles as u64 * SNAPSHOT_BYTES_PER_PARTICLE * snapshots;
+    let checkpoints = 2 * checkpoint;
+    let mb = |b: u64| b as f64 / 1e6;
+    (data + checkpoints > free).then(|| {
+        let (free, dir) = (mb(free), dir.display());
+        let stops = format!("a run that fills the disk stops, and {resume} continues it once space is freed");
+        if snapshots > 0 {
+            format!(
+                "{snapshots} more snapshots of {particles} particles take up to {:.1} MB uncompressed, its checkpoints up to {:.1} MB \
+                 (two while one replaces the other), and {free:.1} MB are free on {dir}; {stops} ({none} writes no snapshots)",
+                mb(data),
+                mb(checkpoints)
+            )
+        } else {
+            format!(
+                "the run's checkpoints of {particles} particles take up to {:.1} MB (two while one replaces the other) \
+                 and {free:.1} MB are free on {dir}; {stops}",
+                mb(checkpoints)
+            )
+        }
     })
 }
 

@@ -73,8 +73,9 @@ def run(
         called every `every` seconds (wall) with a dict: time, t_end, steps, particles, dt, wall_s.
         An exception it raises stops the run cleanly and is raised again.
     snapshots: write particle snapshots (gauges, bodies and statistics are always written).
-        After the first step a ``UserWarning`` says so where those still to write may not fit
-        in the output folder's free space.
+        After the first step a ``UserWarning`` says so where those still to write, with the
+        run's checkpoints, may not fit in the output folder's free space (the checkpoints alone
+        without snapshots).
 
     The GIL is released while it runs. Ctrl-C stops it, flushes the file (readable, its
     ``status`` says interrupted) and raises KeyboardInterrupt.
@@ -108,7 +109,7 @@ def resume(
     rapier state included; a GPU run continues on the GPU. The run continues in the same file; on the same thread count its
     results equal an uninterrupted run's bit for bit. `threads`, `progress`, `every` as in
     :func:`run`; as :func:`run` does, it warns (``UserWarning``) after its first step where the
-    snapshots it still writes may not fit in the folder's free space.
+    snapshots and checkpoints it still writes may not fit in the folder's free space.
     """
     callback, close = _progress(progress, None)
     try:
