@@ -639,12 +639,14 @@ fn print_info(case: &Case, built: &mut BuiltCase) -> Result<()> {
     let snapshots = debris_sph::output::snapshot_count(built.t_end, built.output_interval);
     let size = debris_sph::output::snapshot_size(case, built)?;
     let mb = |n: u64| n as f64 / 1e6;
+    let checkpoint = debris_sph::output::checkpoint_bytes(case, built)?;
     println!(
-        "disk            ~{:.1} to {:.1} MB: {snapshots} snapshots of {:.2} MB compressed (one written and measured after {probe_steps} steps; a flowing state compresses less) up to {:.2} MB uncompressed; none with --no-snapshots; and a checkpoint of the state while it runs",
+        "disk            ~{:.1} to {:.1} MB: {snapshots} snapshots of {:.2} MB compressed (one written and measured after {probe_steps} steps; a flowing state compresses less) up to {:.2} MB uncompressed; none with --no-snapshots; and a checkpoint of up to {:.2} MB while it runs (two while one replaces the other)",
         mb(snapshots * size.stored),
         mb(snapshots * size.raw),
         mb(size.stored),
-        mb(size.raw)
+        mb(size.raw),
+        mb(checkpoint)
     );
     Ok(())
 }

@@ -324,7 +324,7 @@ struct CheckpointTarget {
     case_dir: Option<PathBuf>,
     /// The bytes of a checkpoint that do not scale with the particles: the case text, its
     /// origin and folder, and the floating bodies' state when the loop began.
-    fixed_bytes: usize,
+    other_bytes: usize,
 }
 
 struct Loop {
@@ -348,10 +348,10 @@ impl Loop {
         let case_toml = case.to_toml()?;
         // Absolute, so that a resume from another folder finds the case's data files.
         let case_dir = case.base_dir().map(|d| std::fs::canonicalize(d).unwrap_or_else(|_| d.to_path_buf()));
-        let bodies = built.simulation.body_dynamics().and_then(|d| d.save_state().ok()).map_or(0, |b| b.len());
-        let fixed_bytes = case_toml.len() + case.origin.len() + case_dir.as_ref().map_or(0, |d| d.as_os_str().len()) + bodies;
+        let dir_text = case_dir.as_ref().map_or(String::new(), |d| d.display().to_string());
+        let other_bytes = CheckpointSize::other_bytes(&built.simulation, &[&case_toml, &case.origin, &dir_text]);
         let checkpoint =
-            CheckpointTarget { path: checkpoint_path(&opts.out_dir, &case.file.name), case_toml, case_origin: case.origin.clone(), case_dir, fixed_bytes };
+            CheckpointTarget { path: checkpoint_path(&opts.out_dir, &case.file.name), case_toml, case_origin: case.origin.clone(), case_dir, other_bytes };
         Ok(Loop {
             particles_initial: built.simulation.particles().len(),
             writer,
@@ -476,18 +476,9 @@ impl Loop {
         Ok(())
     }
 
-    /// What the checkpoint of the present state holds, by count (the floating bodies' state as
-    /// it was when the loop began: it changes only by the contacts it records).
+    /// What the checkpoint of the present state holds, by count.
     fn checkpoint_size(&self) -> CheckpointSize {
-        let sim = &self.built.simulation;
-        CheckpointSize {
-            particles: sim.particles().len(),
-            verlet: matches!(sim.params().settings.integrator, sph_core::Integrator::Verlet { .. }),
-            gpu_slots: self.gpu.as_ref().map_or(0, GpuStepper::slots),
-            removed: sim.removed_log().len(),
-            objects: sim.poses().len(),
-            other_bytes: self.checkpoint.fixed_bytes,
-        }
+        CheckpointSize::of(&self.built.simulation, self.gpu.as_ref().map_or(0, GpuStepper::slots), self.checkpoint.other_bytes)
     }
 
     /// Write the checkpoint of the current (flushed) state.

@@ -90,6 +90,27 @@ const REMOVED_BYTES: u64 = 4 + 2 + 8 + 24 + 4 + 1;
 const CHECKPOINT_METADATA_BYTES: u64 = 64 * 1024;
 
 impl CheckpointSize {
+    /// The counts of a checkpoint of `sim` as it stands, for a GPU run with `gpu_slots` slots
+    /// (0 on the CPU); `other_bytes` as [`CheckpointSize::other_bytes`].
+    pub fn of(sim: &sph_core::Simulation, gpu_slots: usize, other_bytes: usize) -> Self {
+        CheckpointSize {
+            particles: sim.particles().len(),
+            verlet: matches!(sim.params().settings.integrator, sph_core::Integrator::Verlet { .. }),
+            gpu_slots,
+            removed: sim.removed_log().len(),
+            objects: sim.poses().len(),
+            other_bytes,
+        }
+    }
+
+    /// The bytes of `texts` (the case text, origin and folder) and of the floating bodies'
+    /// state of `sim` as it stands (serialised once here: a run measures it when it begins, and
+    /// it changes only by the contacts it records).
+    pub fn other_bytes(sim: &sph_core::Simulation, texts: &[&str]) -> usize {
+        let bodies = sim.body_dynamics().and_then(|d| d.save_state().ok()).map_or(0, |b| b.len());
+        texts.iter().map(|t| t.len()).sum::<usize>() + bodies
+    }
+
     /// An upper bound of the checkpoint's file, bytes: its datasets, which are stored whole
     /// (contiguous, uncompressed), and [`CHECKPOINT_METADATA_BYTES`].
     pub fn bytes(&self) -> u64 {

@@ -48,6 +48,15 @@ pub fn snapshot_size(case: &Case, built: &BuiltCase) -> Result<SnapshotSize, Out
     measured
 }
 
+/// A bound of the checkpoint (bytes) a CPU run of `case` writes while its particles are those
+/// of `built` ([`super::CheckpointSize::bytes`]); a run writes a new one beside the last before
+/// it replaces it, so it holds up to twice this.
+pub fn checkpoint_bytes(case: &Case, built: &BuiltCase) -> Result<u64, crate::case::CaseError> {
+    let toml = case.to_toml()?;
+    let other = super::CheckpointSize::other_bytes(&built.simulation, &[&toml, &case.origin]);
+    Ok(super::CheckpointSize::of(&built.simulation, 0, other).bytes())
+}
+
 /// Snapshots a run to `t_end` writes every `interval` (s): one at the start, one at each
 /// interval, and one at the end where the last interval falls short of it.
 pub fn snapshot_count(t_end: f64, interval: f64) -> u64 {

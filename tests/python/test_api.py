@@ -31,6 +31,8 @@ def test_load_override_run_round_trip(tmp_path):
     # The output file's size: its snapshot count and each one's uncompressed bound.
     assert info["snapshots"] >= 2
     assert 51 * info["particles"] < info["snapshot_bytes_uncompressed"] < 51 * info["particles"] + 65536
+    # And its checkpoint's: 47 bytes per particle, the case text and HDF5's metadata.
+    assert 47 * info["particles"] + 65536 < info["checkpoint_bytes"] < 47 * info["particles"] + 65536 + 16384
     # The TOML text reads back to the same case.
     again = ds.Case.from_toml(fine.to_toml(), "again")
     assert again.to_toml() == fine.to_toml()

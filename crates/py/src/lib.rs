@@ -157,6 +157,7 @@ impl NativeCase {
         let size = size.map_err(|e| pyo3::exceptions::PyOSError::new_err(e.to_string()))?;
         d.set_item("snapshots", debris_sph::output::snapshot_count(built.t_end, built.output_interval))?;
         d.set_item("snapshot_bytes_uncompressed", size.raw)?;
+        d.set_item("checkpoint_bytes", debris_sph::output::checkpoint_bytes(&self.inner, &built).map_err(case_err)?)?;
         Ok(d)
     }
 }

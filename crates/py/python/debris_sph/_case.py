@@ -91,7 +91,8 @@ class Case:
         """Generate the particles and describe the case: particles per kind, h, c0, domain,
         objects, and for the output file the number of ``snapshots`` and the bound of each one's
         size, ``snapshot_bytes_uncompressed`` (51 bytes per particle and the metadata; a run's
-        compressed snapshots take less)."""
+        compressed snapshots take less), and the bound of its checkpoint, ``checkpoint_bytes``
+        (47 bytes per particle and the rest; a run holds up to two while it replaces one)."""
         return self._native.info()
 
     def particles(self) -> Dict[str, Any]:
