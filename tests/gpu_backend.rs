@@ -143,7 +143,9 @@ fn particles_the_gpu_removes_are_counted_and_logged_with_their_reason() {
 
 /// A box pushed along the floor by a 2D dam break, on both backends, with DBC and with mDBC body
 /// particles (and DBC under the Verlet integrator, one body update per step): the GPU sums the box's fluid load per stage, the mirror's rapier world moves it, the
-/// poses go back up (and turn the mDBC ghost vectors). Same step count, the box's path within
+/// poses go back up (and turn the mDBC ghost vectors). Step counts within one of each other (the
+/// backends round differently: the time steps, computed in f32, drift apart by an ulp now and
+/// then, and 0.2 s of 1,720 steps may end a step apart), the box's path within
 /// 0.4 % of the distance it is pushed (the samples' times differ by dt's f32 rounding), the peak
 /// fluid force within 0.5 %, the impact force m·max|a_x| within 1 %.
 #[test]
@@ -158,7 +160,7 @@ fn a_floating_body_moves_on_the_gpu_as_on_the_cpu() {
         let (gdir, cdir) = (tmp(&format!("body-{boundary}-gpu").replace(' ', "-")), tmp(&format!("body-{boundary}-cpu").replace(' ', "-")));
         let g = run_gpu(&c, &RunOptions { out_dir: gdir.clone(), snapshots: false }, &mut |_| Control::Continue).unwrap_or_else(|e| panic!("{e}"));
         let s = run(&c, &RunOptions { out_dir: cdir.clone(), snapshots: false }, &mut |_| Control::Continue).unwrap();
-        assert_eq!(g.steps, s.steps, "{boundary}");
+        assert!(g.steps.abs_diff(s.steps) <= 1, "{boundary}: {} steps on the GPU, {} on the CPU", g.steps, s.steps);
         let (gf, cf) = (hdf5::File::open(&g.output).unwrap(), hdf5::File::open(&s.output).unwrap());
         let (xg, xc) = (read(&gf, "bodies/box/position"), read(&cf, "bodies/box/position"));
         assert_eq!(xg.len(), xc.len());

@@ -13,8 +13,9 @@
 //! The result is the particle's own scan, bit for bit: the group scan visits the same rows in
 //! the same order, each trimmed to the cells that the box can reach (a superset of those that
 //! the member's sphere reaches), and keeps a superset of the member's neighbours in index order;
-//! the member's filter then computes r_ab and r² with the operations of
-//! [`Neighbours::gather`]'s AVX-512 scan, in the same order, and keeps r² < (2h)². A candidate
+//! it lists each candidate placed in the frame of the group's cell (the members' cell) by the
+//! operations with which [`Neighbours::gather`] places it, and the member's filter computes
+//! r_ab = p − that and r² as its own scan at the same level does, and keeps r² < (2h)². A candidate
 //! the member's own scan trims away lies beyond 2h by the trim's margin, so the filter drops it
 //! too. Neighbours past the buffer's flush point (more than `CAP − L` of them) would be
 //! batched differently, so a member with that many falls back to its own scan, as does a group
@@ -32,7 +33,7 @@ use crate::pair_buffer::{load8_avx2, Avx2Half, PACK8};
 pub(crate) const GROUP_CAP: usize = 2048;
 
 thread_local! {
-    /// Each thread's list (57 KB), made once rather than zeroed for every task.
+    /// Each thread's list (33 KB), made once rather than zeroed for every task.
     static GROUPS: std::cell::RefCell<Box<GroupCandidates>> = std::cell::RefCell::new(Box::new(GroupCandidates::new()));
 }
 
@@ -42,17 +43,14 @@ pub(crate) fn with_group_candidates<R>(f: impl FnOnce(&mut GroupCandidates) -> R
 }
 
 /// The candidates of one group, in scan order: for candidate q of row (dy, dz) whose cell is
-/// dx cells along x from the group's, its index, its cell-relative position and the row's
-/// offsets `tx` = −dx·cs, `ty` = dy·cs, `tz` = dz·cs (m; cs the cell size), so that a member
-/// at p (relative to the corner of the group's cell) has r_ab = ((p_x + tx) − x, (p_y − ty) − y,
-/// (p_z − tz) − z), as its own scan computes it.
+/// dx cells along x from the group's, its index and its position in the frame of the group's
+/// cell, (x + dx·cs, y + dy·cs, z + dz·cs) (m; cs the cell size; x, y, z relative to the corner
+/// of q's own cell), computed as the point scan computes it, so that a member at p (relative to
+/// the corner of the group's cell) has r_ab = p − that, the bits of its own scan's.
 pub(crate) struct GroupCandidates {
     idx: [u32; GROUP_CAP + L],
-    tx: [f32; GROUP_CAP + L],
     x: [f32; GROUP_CAP + L],
-    ty: [f32; GROUP_CAP + L],
     y: [f32; GROUP_CAP + L],
-    tz: [f32; GROUP_CAP + L],
     z: [f32; GROUP_CAP + L],
     n: usize,
 }
@@ -60,7 +58,7 @@ pub(crate) struct GroupCandidates {
 impl GroupCandidates {
     pub fn new() -> Self {
         let z = [0.0; GROUP_CAP + L];
-        GroupCandidates { idx: [0; GROUP_CAP + L], tx: z, x: z, ty: z, y: z, tz: z, z, n: 0 }
+        GroupCandidates { idx: [0; GROUP_CAP + L], x: z, y: z, z, n: 0 }
     }
 
     /// Scan the neighbour rows of cell `cell` for the candidates within 2h (`support2` = (2h)²,
@@ -155,12 +153,9 @@ impl GroupCandidates {
         let ids = _mm512_add_epi32(_mm512_set1_epi32(b as i32), _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
         let n = self.n;
         _mm512_storeu_si512(self.idx.as_mut_ptr().add(n) as *mut _, _mm512_maskz_compress_epi32(keep, ids));
-        _mm512_storeu_ps(self.tx.as_mut_ptr().add(n), _mm512_maskz_compress_ps(keep, tx));
-        _mm512_storeu_ps(self.x.as_mut_ptr().add(n), _mm512_maskz_compress_ps(keep, x));
-        _mm512_storeu_ps(self.ty.as_mut_ptr().add(n), ty);
-        _mm512_storeu_ps(self.y.as_mut_ptr().add(n), _mm512_maskz_compress_ps(keep, y));
-        _mm512_storeu_ps(self.tz.as_mut_ptr().add(n), tz);
-        _mm512_storeu_ps(self.z.as_mut_ptr().add(n), _mm512_maskz_compress_ps(keep, z));
+        _mm512_storeu_ps(self.x.as_mut_ptr().add(n), _mm512_maskz_compress_ps(keep, p[0]));
+        _mm512_storeu_ps(self.y.as_mut_ptr().add(n), _mm512_maskz_compress_ps(keep, p[1]));
+        _mm512_storeu_ps(self.z.as_mut_ptr().add(n), _mm512_maskz_compress_ps(keep, p[2]));
         self.n = n + keep.count_ones() as usize;
     }
 
@@ -188,12 +183,9 @@ impl GroupCandidates {
         let ids = _mm256_add_epi32(_mm256_set1_epi32(b as i32), lanes);
         let n = self.n;
         _mm256_storeu_si256(self.idx.as_mut_ptr().add(n) as *mut __m256i, _mm256_permutevar8x32_epi32(ids, perm));
-        _mm256_storeu_ps(self.tx.as_mut_ptr().add(n), _mm256_permutevar8x32_ps(tx, perm));
-        _mm256_storeu_ps(self.x.as_mut_ptr().add(n), _mm256_permutevar8x32_ps(x, perm));
-        _mm256_storeu_ps(self.ty.as_mut_ptr().add(n), ty);
-        _mm256_storeu_ps(self.y.as_mut_ptr().add(n), _mm256_permutevar8x32_ps(y, perm));
-        _mm256_storeu_ps(self.tz.as_mut_ptr().add(n), tz);
-        _mm256_storeu_ps(self.z.as_mut_ptr().add(n), _mm256_permutevar8x32_ps(z, perm));
+        _mm256_storeu_ps(self.x.as_mut_ptr().add(n), _mm256_permutevar8x32_ps(p[0], perm));
+        _mm256_storeu_ps(self.y.as_mut_ptr().add(n), _mm256_permutevar8x32_ps(p[1], perm));
+        _mm256_storeu_ps(self.z.as_mut_ptr().add(n), _mm256_permutevar8x32_ps(p[2], perm));
         self.n = n + keep.count_ones() as usize;
     }
 
@@ -236,15 +228,12 @@ impl GroupCandidates {
         use std::arch::x86_64::*;
         let live: __mmask16 = if count >= 16 { 0xffff } else { (1u32 << count) as u16 - 1 };
         let q = _mm512_maskz_loadu_epi32(live, self.idx.as_ptr().add(b) as *const i32);
-        let tx = _mm512_maskz_loadu_ps(live, self.tx.as_ptr().add(b));
         let x = _mm512_maskz_loadu_ps(live, self.x.as_ptr().add(b));
-        let ty = _mm512_maskz_loadu_ps(live, self.ty.as_ptr().add(b));
         let y = _mm512_maskz_loadu_ps(live, self.y.as_ptr().add(b));
-        let tz = _mm512_maskz_loadu_ps(live, self.tz.as_ptr().add(b));
         let z = _mm512_maskz_loadu_ps(live, self.z.as_ptr().add(b));
-        let rx = _mm512_sub_ps(_mm512_add_ps(_mm512_set1_ps(p[0]), tx), x);
-        let ry = _mm512_sub_ps(_mm512_sub_ps(_mm512_set1_ps(p[1]), ty), y);
-        let rz = _mm512_sub_ps(_mm512_sub_ps(_mm512_set1_ps(p[2]), tz), z);
+        let rx = _mm512_sub_ps(_mm512_set1_ps(p[0]), x);
+        let ry = _mm512_sub_ps(_mm512_set1_ps(p[1]), y);
+        let rz = _mm512_sub_ps(_mm512_set1_ps(p[2]), z);
         let r2 = _mm512_fmadd_ps(rz, rz, _mm512_fmadd_ps(ry, ry, _mm512_mul_ps(rx, rx)));
         let keep = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(live, r2, _mm512_set1_ps(support2));
         nb.push_avx512(keep, q, [rx, ry, rz]);
@@ -258,15 +247,12 @@ impl GroupCandidates {
         // Plain loads: the arrays run L entries past any list, and the lanes past `count` are
         // dropped from `keep` below.
         let q = _mm256_loadu_si256(self.idx.as_ptr().add(b) as *const __m256i);
-        let tx = _mm256_loadu_ps(self.tx.as_ptr().add(b));
         let x = _mm256_loadu_ps(self.x.as_ptr().add(b));
-        let ty = _mm256_loadu_ps(self.ty.as_ptr().add(b));
         let y = _mm256_loadu_ps(self.y.as_ptr().add(b));
-        let tz = _mm256_loadu_ps(self.tz.as_ptr().add(b));
         let z = _mm256_loadu_ps(self.z.as_ptr().add(b));
-        let rx = _mm256_sub_ps(_mm256_add_ps(_mm256_set1_ps(p[0]), tx), x);
-        let ry = _mm256_sub_ps(_mm256_sub_ps(_mm256_set1_ps(p[1]), ty), y);
-        let rz = _mm256_sub_ps(_mm256_sub_ps(_mm256_set1_ps(p[2]), tz), z);
+        let rx = _mm256_sub_ps(_mm256_set1_ps(p[0]), x);
+        let ry = _mm256_sub_ps(_mm256_set1_ps(p[1]), y);
+        let rz = _mm256_sub_ps(_mm256_set1_ps(p[2]), z);
         let r2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(rx, rx), _mm256_mul_ps(ry, ry)), _mm256_mul_ps(rz, rz));
         let keep = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(r2, _mm256_set1_ps(support2))) as u32 & ((1u32 << count) - 1);
         nb.push_avx2(Avx2Half { r: [rx, ry, rz], keep }, q);

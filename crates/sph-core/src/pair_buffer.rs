@@ -37,9 +37,12 @@ pub(crate) struct Pad {
 }
 
 /// One row of candidates as the scans see it: the grid's cell-relative positions and cells, and
-/// the row's constants — `base`, the row's cell at dx = 0, and `o`, the point relative to the
-/// corner of that cell (m), so that a candidate q's r_ab is (o_x + (base − cell[q])·cs − x[q],
-/// o_y − y[q], o_z − z[q]) with `cs` the cell size (m); kept when r² < `support2` (m²).
+/// the row's constants — `base`, the row's cell at dx = 0 (dy, dz cells from the point's), `ty` =
+/// dy·cs and `tz` = dz·cs (m; `cs` the cell size), and `point`, relative to the corner of its own
+/// cell (m). A candidate q is first placed in the frame of the point's cell, (x[q] −
+/// (base − cell[q])·cs, y[q] + ty, z[q] + tz), and r_ab is the point minus that; kept when r² <
+/// `support2` (m²). The group scan (`group_scan.rs`) lists candidates in that frame, computed by
+/// the same operations, so that a member's r_ab from the list has the bits of its own scan's.
 #[derive(Clone, Copy)]
 struct Row<'a> {
     x: &'a [f32],
@@ -47,7 +50,9 @@ struct Row<'a> {
     z: &'a [f32],
     cell: &'a [u32],
     base: u32,
-    o: [f32; 3],
+    point: [f32; 3],
+    ty: f32,
+    tz: f32,
     cs: f32,
     support2: f32,
 }
@@ -192,8 +197,8 @@ impl Neighbours {
                 let Some((base, first, last)) = t.row(dy, dz) else {
                     continue;
                 };
-                let o = [point[0], point[1] - dy as f32 * cs, point[2] - dz as f32 * cs];
-                let row = Row { x: &g.posc.x, y: &g.posc.y, z: &g.posc.z, cell: &g.cell, base, o, cs, support2 };
+                let (ty, tz) = (dy as f32 * cs, dz as f32 * cs);
+                let row = Row { x: &g.posc.x, y: &g.posc.y, z: &g.posc.z, cell: &g.cell, base, point, ty, tz, cs, support2 };
                 if P::FLUID_ONLY {
                     let mut k = first;
                     while k <= last {
@@ -245,12 +250,12 @@ impl Neighbours {
     /// branches. The x offset of candidate q is (base − cell[q])·cs, exact.
     #[inline(always)]
     fn scan_scalar(&mut self, r: &Row, b: usize, count: usize) {
-        let Row { x: px, y: py, z: pz, cell: cells, base, o, cs, support2 } = *r;
+        let Row { x: px, y: py, z: pz, cell: cells, base, point: o, ty, tz, cs, support2 } = *r;
         for q in b..b + count {
-            let ox = (base as i32 - cells[q] as i32) as f32 * cs;
-            let rx = (o[0] + ox) - px[q];
-            let ry = o[1] - py[q];
-            let rz = o[2] - pz[q];
+            let tx = (base as i32 - cells[q] as i32) as f32 * cs;
+            let rx = o[0] - (px[q] - tx);
+            let ry = o[1] - (py[q] + ty);
+            let rz = o[2] - (pz[q] + tz);
             let r2 = rx * rx + ry * ry + rz * rz;
             let n = self.n;
             self.idx[n] = q as u32;
@@ -269,18 +274,17 @@ impl Neighbours {
     #[inline]
     unsafe fn scan_avx512(&mut self, r: &Row, b: usize, count: usize) {
         use std::arch::x86_64::*;
-        let Row { x: px, y: py, z: pz, cell: cells, base, o, cs, support2 } = *r;
+        let Row { x: px, y: py, z: pz, cell: cells, base, point: o, ty, tz, cs, support2 } = *r;
         debug_assert!(b + count <= px.len() && count <= L && self.n + L <= CAP + L);
         let live: __mmask16 = if count >= 16 { 0xffff } else { (1u32 << count) as u16 - 1 };
         let x = _mm512_maskz_loadu_ps(live, px.as_ptr().add(b));
         let y = _mm512_maskz_loadu_ps(live, py.as_ptr().add(b));
         let z = _mm512_maskz_loadu_ps(live, pz.as_ptr().add(b));
         let cb = _mm512_maskz_loadu_epi32(live, cells.as_ptr().add(b) as *const i32);
-        let dcell = _mm512_cvtepi32_ps(_mm512_sub_epi32(_mm512_set1_epi32(base as i32), cb));
-        let ox = _mm512_add_ps(_mm512_set1_ps(o[0]), _mm512_mul_ps(dcell, _mm512_set1_ps(cs)));
-        let rx = _mm512_sub_ps(ox, x);
-        let ry = _mm512_sub_ps(_mm512_set1_ps(o[1]), y);
-        let rz = _mm512_sub_ps(_mm512_set1_ps(o[2]), z);
+        let tx = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_sub_epi32(_mm512_set1_epi32(base as i32), cb)), _mm512_set1_ps(cs));
+        let rx = _mm512_sub_ps(_mm512_set1_ps(o[0]), _mm512_sub_ps(x, tx));
+        let ry = _mm512_sub_ps(_mm512_set1_ps(o[1]), _mm512_add_ps(y, _mm512_set1_ps(ty)));
+        let rz = _mm512_sub_ps(_mm512_set1_ps(o[2]), _mm512_add_ps(z, _mm512_set1_ps(tz)));
         let r2 = _mm512_fmadd_ps(rz, rz, _mm512_fmadd_ps(ry, ry, _mm512_mul_ps(rx, rx)));
         let keep = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(live, r2, _mm512_set1_ps(support2));
         let ids = _mm512_add_epi32(_mm512_set1_epi32(b as i32), _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
@@ -317,7 +321,9 @@ impl Neighbours {
         debug_assert!(b + count <= r.x.len() && count <= L && self.n + L <= CAP + L);
         let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
         let v = Avx2Row {
-            o: [_mm256_set1_ps(r.o[0]), _mm256_set1_ps(r.o[1]), _mm256_set1_ps(r.o[2])],
+            point: [_mm256_set1_ps(r.point[0]), _mm256_set1_ps(r.point[1]), _mm256_set1_ps(r.point[2])],
+            ty: _mm256_set1_ps(r.ty),
+            tz: _mm256_set1_ps(r.tz),
             cs: _mm256_set1_ps(r.cs),
             base: _mm256_set1_epi32(r.base as i32),
             support2: _mm256_set1_ps(r.support2),
@@ -393,7 +399,9 @@ impl Neighbours {
 #[cfg(target_arch = "x86_64")]
 #[derive(Clone, Copy)]
 struct Avx2Row {
-    o: [std::arch::x86_64::__m256; 3],
+    point: [std::arch::x86_64::__m256; 3],
+    ty: std::arch::x86_64::__m256,
+    tz: std::arch::x86_64::__m256,
     cs: std::arch::x86_64::__m256,
     base: std::arch::x86_64::__m256i,
     support2: std::arch::x86_64::__m256,
@@ -437,8 +445,8 @@ pub(crate) struct Avx2Half {
 
 #[cfg(target_arch = "x86_64")]
 impl Avx2Row {
-    /// r = (o + (base − cell)·cs − x, o_y − y, o_z − z) and r² < (2h)², for the lanes in `live`:
-    /// the arithmetic of [`Neighbours::scan_scalar`], operation for operation.
+    /// r = point − (x − (base − cell)·cs, y + ty, z + tz) and r² < (2h)², for the lanes in
+    /// `live`: the arithmetic of [`Neighbours::scan_scalar`], operation for operation.
     #[target_feature(enable = "avx2,fma,popcnt")]
     #[inline]
     unsafe fn half(
@@ -450,10 +458,10 @@ impl Avx2Row {
         live: u32,
     ) -> Avx2Half {
         use std::arch::x86_64::*;
-        let dcell = _mm256_cvtepi32_ps(_mm256_sub_epi32(self.base, cell));
-        let rx = _mm256_sub_ps(_mm256_add_ps(self.o[0], _mm256_mul_ps(dcell, self.cs)), x);
-        let ry = _mm256_sub_ps(self.o[1], y);
-        let rz = _mm256_sub_ps(self.o[2], z);
+        let tx = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_sub_epi32(self.base, cell)), self.cs);
+        let rx = _mm256_sub_ps(self.point[0], _mm256_sub_ps(x, tx));
+        let ry = _mm256_sub_ps(self.point[1], _mm256_add_ps(y, self.ty));
+        let rz = _mm256_sub_ps(self.point[2], _mm256_add_ps(z, self.tz));
         let r2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(rx, rx), _mm256_mul_ps(ry, ry)), _mm256_mul_ps(rz, rz));
         let inside = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(r2, self.support2)) as u32;
         Avx2Half { r: [rx, ry, rz], keep: inside & live }

@@ -200,7 +200,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             for (var dy = lo(cg.y); dy <= hi(cg.y, P.dimy); dy = dy + 1) {
                 for (var dx = lo(cg.x); dx <= hi(cg.x, P.dimx); dx = dx + 1) {
                     let nb = cell_index(vec3<u32>(vec3<i32>(cg) + vec3<i32>(dx, dy, dz)), P);
-                    let o = vec3<f32>(point.x + -f32(dx) * P.cs, point.y + -f32(dy) * P.cs, point.z + -f32(dz) * P.cs);
+                    let t = vec3<f32>(f32(dx) * P.cs, f32(dy) * P.cs, f32(dz) * P.cs);
                     let end = bins[2u * nb + 1u];
                     for (var fi = bins[2u * nb]; fi < end; fi = fi + 1u) {
                         var f = fi;
@@ -208,9 +208,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                             f = perm[fi];
                         }
                         let pf = pos[f];
-                        let rx = o.x - pf.x;
-                        let ry = o.y - pf.y;
-                        let rz = o.z - pf.z;
+                        let rx = point.x - (pf.x + t.x);
+                        let ry = point.y - (pf.y + t.y);
+                        let rz = point.z - (pf.z + t.z);
                         let r2 = rx * rx + ry * ry + rz * rz;
                         if (!(r2 < P.support2)) {
                             continue;

@@ -71,17 +71,18 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 let nb = u32(i32(row) + i32(c.x) + dx);
                 let start = bins[2u * nb];
                 let end = bins[2u * nb + 2u];
-                // r_ab = (posc_a + offset) − posc_b, offset = (cell_a − cell_b)·cs exactly.
-                let o = vec3<f32>(pa.x + -f32(dx) * cs, pa.y + -f32(dy) * cs, pa.z + -f32(dz) * cs);
+                // r_ab = posc_a − (posc_b + t), t = (cell_b − cell_a)·cs exactly: b placed in a's
+                // cell frame first, as the CPU's scans (pair_buffer.rs) compute it.
+                let t = vec3<f32>(f32(dx) * cs, f32(dy) * cs, f32(dz) * cs);
                 for (var bi = start; bi < end; bi = bi + 1u) {
                     var b = bi;
                     if (!direct) {
                         b = perm[bi];
                     }
                     let pb = pos[b];
-                    let rx = o.x - pb.x;
-                    let ry = o.y - pb.y;
-                    let rz = o.z - pb.z;
+                    let rx = pa.x - (pb.x + t.x);
+                    let ry = pa.y - (pb.y + t.y);
+                    let rz = pa.z - (pb.z + t.z);
                     let r2 = rx * rx + ry * ry + rz * rz;
                     if (!(r2 < P.support2)) {
                         continue;
