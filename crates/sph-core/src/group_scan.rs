@@ -198,9 +198,29 @@ impl GroupCandidates {
     ///
     /// # Safety
     /// The CPU must have the instructions `SCAN` names and POPCNT.
+    ///
+    /// The loop is a function of its own, not inlined into the pair pass that calls it, so that
+    /// its registers are not the pass's: inlined, the pass's live values pushed the list's
+    /// pointers, the buffer's count and vector temporaries out to the stack inside the loop
+    /// (one thread, the anchor to 0.05 s: 11 % less CPU time with AVX-512, within the noise
+    /// with AVX2; BENCHMARKS.md). The compiler inlined the AVX-512 loop despite
+    /// `#[inline(never)]`, so it is called through a pointer it cannot see through.
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     pub unsafe fn keep_within<const SCAN: u8>(&self, p: [f32; 3], support2: f32, nb: &mut Neighbours) -> bool {
+        if SCAN == scan::AVX512 {
+            // `black_box` hides which function the pointer holds, which keeps the call a call.
+            let f: unsafe fn(&Self, [f32; 3], f32, &mut Neighbours) -> bool = Self::keep_within_avx512;
+            std::hint::black_box(f)(self, p, support2, nb)
+        } else {
+            self.keep_within_avx2(p, support2, nb)
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512bw,avx512vl,popcnt")]
+    #[inline(never)]
+    unsafe fn keep_within_avx512(&self, p: [f32; 3], support2: f32, nb: &mut Neighbours) -> bool {
         nb.n = 0;
         let mut b = 0;
         while b < self.n {
@@ -208,13 +228,26 @@ impl GroupCandidates {
                 return false;
             }
             let count = (self.n - b).min(L);
-            if SCAN == scan::AVX512 {
-                self.keep_batch_avx512(p, support2, nb, b, count);
-            } else {
-                self.keep_batch_avx2(p, support2, nb, b, count.min(8));
-                if count > 8 {
-                    self.keep_batch_avx2(p, support2, nb, b + 8, count - 8);
-                }
+            self.keep_batch_avx512(p, support2, nb, b, count);
+            b += count;
+        }
+        nb.n <= CAP - L
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma,popcnt")]
+    #[inline(never)]
+    unsafe fn keep_within_avx2(&self, p: [f32; 3], support2: f32, nb: &mut Neighbours) -> bool {
+        nb.n = 0;
+        let mut b = 0;
+        while b < self.n {
+            if nb.n > CAP - L {
+                return false;
+            }
+            let count = (self.n - b).min(L);
+            self.keep_batch_avx2(p, support2, nb, b, count.min(8));
+            if count > 8 {
+                self.keep_batch_avx2(p, support2, nb, b + 8, count - 8);
             }
             b += count;
         }
