@@ -221,23 +221,20 @@ impl GroupCandidates {
     #[target_feature(enable = "avx512f,avx512bw,avx512vl,popcnt")]
     #[inline(never)]
     unsafe fn keep_within_avx512(&self, p: [f32; 3], support2: f32, nb: &mut Neighbours) -> bool {
-        nb.n = 0;
-        let mut b = 0;
-        while b < self.n {
-            if nb.n > CAP - L {
-                return false;
-            }
-            let count = (self.n - b).min(L);
-            self.keep_batch_avx512(p, support2, nb, b, count);
-            b += count;
-        }
-        nb.n <= CAP - L
+        self.keep_within_at::<{ scan::AVX512 }>(p, support2, nb)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma,popcnt")]
     #[inline(never)]
     unsafe fn keep_within_avx2(&self, p: [f32; 3], support2: f32, nb: &mut Neighbours) -> bool {
+        self.keep_within_at::<{ scan::AVX2 }>(p, support2, nb)
+    }
+
+    /// The loop of [`Self::keep_within`], compiled into each level's function.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn keep_within_at<const SCAN: u8>(&self, p: [f32; 3], support2: f32, nb: &mut Neighbours) -> bool {
         nb.n = 0;
         let mut b = 0;
         while b < self.n {
@@ -245,9 +242,13 @@ impl GroupCandidates {
                 return false;
             }
             let count = (self.n - b).min(L);
-            self.keep_batch_avx2(p, support2, nb, b, count.min(8));
-            if count > 8 {
-                self.keep_batch_avx2(p, support2, nb, b + 8, count - 8);
+            if SCAN == scan::AVX512 {
+                self.keep_batch_avx512(p, support2, nb, b, count);
+            } else {
+                self.keep_batch_avx2(p, support2, nb, b, count.min(8));
+                if count > 8 {
+                    self.keep_batch_avx2(p, support2, nb, b + 8, count - 8);
+                }
             }
             b += count;
         }
