@@ -196,15 +196,15 @@ impl GroupCandidates {
     /// `CAP − L` neighbours (its own scan would have flushed the buffer part-way): `nb` is then
     /// incomplete and the member must scan for itself. Does not pad.
     ///
-    /// # Safety
-    /// The CPU must have the instructions `SCAN` names and POPCNT.
-    ///
     /// The loop is a function of its own, not inlined into the pair pass that calls it, so that
     /// its registers are not the pass's: inlined, the pass's live values pushed the list's
     /// pointers, the buffer's count and vector temporaries out to the stack inside the loop
     /// (one thread, the anchor to 0.05 s: 11 % less CPU time with AVX-512, within the noise
     /// with AVX2; BENCHMARKS.md). The compiler inlined the AVX-512 loop despite
     /// `#[inline(never)]`, so it is called through a pointer it cannot see through.
+    ///
+    /// # Safety
+    /// The CPU must have the instructions `SCAN` names and POPCNT.
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     pub unsafe fn keep_within<const SCAN: u8>(&self, p: [f32; 3], support2: f32, nb: &mut Neighbours) -> bool {
