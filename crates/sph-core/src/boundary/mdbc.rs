@@ -316,9 +316,9 @@ unsafe fn ghost_group<const SCAN: u8>(
         let sums = if shared && gc.keep_within::<SCAN>(t.node.point, c.kernel.support2, nb) {
             nb.pad(ghost_pad(c));
             if t.slip == Slip::Vel0 {
-                ghost_pass::<false>(c, inp, b, &t.node, |p| p.pairs(nb))
+                ghost_pass::<false, SCAN>(c, inp, b, &t.node, |p| p.pairs(nb))
             } else {
-                ghost_pass::<true>(c, inp, b, &t.node, |p| p.pairs(nb))
+                ghost_pass::<true, SCAN>(c, inp, b, &t.node, |p| p.pairs(nb))
             }
         } else {
             ghost_sums::<SCAN>(c, inp, b, t.slip, nb)
@@ -391,10 +391,16 @@ struct GhostPass<'a, 'b, const VEL: bool> {
 /// Run `f` on a fresh pass (see [`GhostPass`] for `VEL`) and finish the sums of node `g` of
 /// boundary particle `b`.
 #[inline(always)]
-fn ghost_pass<const VEL: bool>(c: &MdbcConstants, inp: &GhostInput, b: usize, g: &Ghost, f: impl FnOnce(&mut GhostPass<'_, '_, VEL>)) -> GhostSums {
+fn ghost_pass<const VEL: bool, const SCAN: u8>(
+    c: &MdbcConstants,
+    inp: &GhostInput,
+    b: usize,
+    g: &Ghost,
+    f: impl FnOnce(&mut GhostPass<'_, '_, VEL>),
+) -> GhostSums {
     let mut pass = GhostPass::<VEL> { c, inp: inp.input, vol: inp.vol, lanes: Lanes { s: [[0.0; L]; 20] } };
     f(&mut pass);
-    ghost_finish::<VEL>(&pass.lanes, inp, b, g)
+    ghost_finish::<VEL, SCAN>(&pass.lanes, inp, b, g)
 }
 
 impl<const VEL: bool> PairPass for GhostPass<'_, '_, VEL> {
@@ -501,22 +507,28 @@ fn ghost_sums<const SCAN: u8>(c: &MdbcConstants, inp: &GhostInput, b: usize, sli
     let g = locate(inp, b);
     let (grid, support2, pad) = (inp.grid, c.kernel.support2, ghost_pad(c));
     if slip == Slip::Vel0 {
-        ghost_pass::<false>(c, inp, b, &g, |p| nb.gather::<_, SCAN>(grid, g.point, g.cell, support2, 0, pad, p))
+        ghost_pass::<false, SCAN>(c, inp, b, &g, |p| nb.gather::<_, SCAN>(grid, g.point, g.cell, support2, 0, pad, p))
     } else {
-        ghost_pass::<true>(c, inp, b, &g, |p| nb.gather::<_, SCAN>(grid, g.point, g.cell, support2, 0, pad, p))
+        ghost_pass::<true, SCAN>(c, inp, b, &g, |p| nb.gather::<_, SCAN>(grid, g.point, g.cell, support2, 0, pad, p))
     }
 }
 
 /// The ghost sums from the pass over the node's fluid neighbours (with `VEL`, those of
 /// [`GhostPass`], the velocity sums too).
 #[inline(always)]
-fn ghost_finish<const VEL: bool>(lanes: &Lanes, inp: &MdbcInput, b: usize, g: &Ghost) -> GhostSums {
+fn ghost_finish<const VEL: bool, const SCAN: u8>(lanes: &Lanes, inp: &MdbcInput, b: usize, g: &Ghost) -> GhostSums {
     let pose = &inp.poses[inp.particles.object[b] as usize];
     let x = inp.particles.pos.get(b);
     // Each sum in f64 ([`lane_sum`]); without `VEL`, the last three are not summed.
     let used = if VEL { 20 } else { 17 };
     let mut t = [0.0f64; 20];
     for (ti, si) in t[..used].iter_mut().zip(&lanes.s) {
+        #[cfg(target_arch = "x86_64")]
+        if SCAN == scan::AVX512 {
+            // SAFETY: the pass runs at level AVX512 only on a CPU with AVX-512 F (`compute`).
+            *ti = unsafe { lane_sum_avx512(si) };
+            continue;
+        }
         *ti = lane_sum(si);
     }
     let sum = |i: usize| t[i];
@@ -570,6 +582,30 @@ fn lane_sum(s: &[f32; L]) -> f64 {
         let v = add(add(add(p(0), p(1)), add(p(2), p(3))), add(add(p(4), p(5)), add(p(6), p(7))));
         v[0] + v[1]
     }
+}
+
+/// [`lane_sum`] on whole AVX-512 vectors: the same lane pairs added in the same tree (an f64
+/// addition's operands commute exactly), so the same bits, in about half the instructions.
+///
+/// # Safety
+/// The CPU must have AVX-512 F.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn lane_sum_avx512(s: &[f32; L]) -> f64 {
+    use std::arch::x86_64::*;
+    // p0 | p1 | p2 | p3 and p4 | p5 | p6 | p7, each p_k two f64 of 128 bits.
+    let lo = _mm512_cvtps_pd(_mm256_loadu_ps(s.as_ptr()));
+    let hi = _mm512_cvtps_pd(_mm256_loadu_ps(s.as_ptr().add(8)));
+    // Each 128-bit chunk plus its neighbour: (p0 + p1) twice, (p2 + p3) twice; likewise hi.
+    const SWAP: i32 = 0b10_11_00_01;
+    let lo = _mm512_add_pd(lo, _mm512_shuffle_f64x2::<SWAP>(lo, lo));
+    let hi = _mm512_add_pd(hi, _mm512_shuffle_f64x2::<SWAP>(hi, hi));
+    // (p0 + p1) | (p2 + p3) | (p4 + p5) | (p6 + p7), then the neighbours' sums again.
+    let q = _mm512_shuffle_f64x2::<0b10_00_10_00>(lo, hi);
+    let q = _mm512_add_pd(q, _mm512_shuffle_f64x2::<SWAP>(q, q));
+    let v = _mm_add_pd(_mm512_castpd512_pd128(q), _mm256_castpd256_pd128(_mm512_extractf64x4_pd::<1>(q)));
+    _mm_cvtsd_f64(v) + _mm_cvtsd_f64(_mm_unpackhi_pd(v, v))
 }
 
 /// The pass's decision for one particle.
@@ -711,6 +747,33 @@ fn eliminate<const N: usize>(m: &mut [[f64; 8]; 4], width: usize) -> Option<f64>
 #[cfg(test)]
 mod tests {
     use super::{solve, solve_rhs};
+
+    /// The AVX-512 lane sum gives `lane_sum`'s bits, on sums whose lanes span many magnitudes
+    /// and signs (where the order of the additions would show).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_vector_lane_sum_is_the_tree_s_bits() {
+        if !std::arch::is_x86_feature_detected!("avx512f") {
+            eprintln!("no AVX-512 F on this CPU: nothing to compare");
+            return;
+        }
+        let mut seed = 987654321u64;
+        let mut rand = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut differ_from_plain = 0;
+        for _ in 0..20_000 {
+            let s: [f32; super::L] = std::array::from_fn(|_| ((rand() * 2.0 - 1.0) * 10f64.powf(rand() * 30.0 - 15.0)) as f32);
+            let tree = super::lane_sum(&s);
+            // SAFETY: AVX-512 F detected above.
+            let vector = unsafe { super::lane_sum_avx512(&s) };
+            assert_eq!(tree.to_bits(), vector.to_bits(), "lanes {s:?}");
+            differ_from_plain += (s.iter().fold(0.0f64, |a, &x| a + x as f64) != tree) as usize;
+        }
+        // The inputs are such that the order matters: a sum in lane order differs somewhere.
+        assert!(differ_from_plain > 0);
+    }
 
     /// Determinant by cofactor expansion along the first row (n ≤ 4).
     fn det(m: &[Vec<f64>]) -> f64 {
