@@ -27,7 +27,7 @@
 use crate::neighbours::CellGrid;
 use crate::pair_buffer::{fluid_run, scan, Neighbours, RowTrim, CAP, L};
 #[cfg(target_arch = "x86_64")]
-use crate::pair_buffer::{load8_avx2, Avx2Half, PACK8};
+use crate::pair_buffer::{in_cell_frame_avx2, in_cell_frame_avx512, load8_avx2, Avx2Half, PACK8};
 
 /// Capacity of a group's candidate list; a group with more falls back to per-particle scans.
 pub(crate) const GROUP_CAP: usize = 2048;
@@ -139,10 +139,8 @@ impl GroupCandidates {
         let y = _mm512_maskz_loadu_ps(live, g.posc.y.as_ptr().add(b));
         let z = _mm512_maskz_loadu_ps(live, g.posc.z.as_ptr().add(b));
         let cb = _mm512_maskz_loadu_epi32(live, g.cell.as_ptr().add(b) as *const i32);
-        let tx = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_sub_epi32(_mm512_set1_epi32(r.base as i32), cb)), _mm512_set1_ps(r.cs));
-        let (ty, tz) = (_mm512_set1_ps(r.ty), _mm512_set1_ps(r.tz));
         // The candidate in the frame of the group's cell, and its distance to the box.
-        let p = [_mm512_sub_ps(x, tx), _mm512_add_ps(y, ty), _mm512_add_ps(z, tz)];
+        let p = in_cell_frame_avx512([x, y, z], cb, r.base, r.cs, r.ty, r.tz);
         let e = |a: usize| {
             let (lo, hi) = (_mm512_set1_ps(r.lo[a]), _mm512_set1_ps(r.hi[a]));
             _mm512_max_ps(_mm512_max_ps(_mm512_sub_ps(lo, p[a]), _mm512_sub_ps(p[a], hi)), _mm512_setzero_ps())
@@ -169,9 +167,7 @@ impl GroupCandidates {
         let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
         // The lanes past `count` are dropped from `keep` below.
         let (x, y, z, cb) = load8_avx2(&g.posc.x, &g.posc.y, &g.posc.z, &g.cell, b, count);
-        let tx = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_sub_epi32(_mm256_set1_epi32(r.base as i32), cb)), _mm256_set1_ps(r.cs));
-        let (ty, tz) = (_mm256_set1_ps(r.ty), _mm256_set1_ps(r.tz));
-        let p = [_mm256_sub_ps(x, tx), _mm256_add_ps(y, ty), _mm256_add_ps(z, tz)];
+        let p = in_cell_frame_avx2([x, y, z], cb, _mm256_set1_epi32(r.base as i32), _mm256_set1_ps(r.cs), _mm256_set1_ps(r.ty), _mm256_set1_ps(r.tz));
         let e = |a: usize| {
             let (lo, hi) = (_mm256_set1_ps(r.lo[a]), _mm256_set1_ps(r.hi[a]));
             _mm256_max_ps(_mm256_max_ps(_mm256_sub_ps(lo, p[a]), _mm256_sub_ps(p[a], hi)), _mm256_setzero_ps())

@@ -41,8 +41,9 @@ pub(crate) struct Pad {
 /// dy·cs and `tz` = dz·cs (m; `cs` the cell size), and `point`, relative to the corner of its own
 /// cell (m). A candidate q is first placed in the frame of the point's cell, (x[q] −
 /// (base − cell[q])·cs, y[q] + ty, z[q] + tz), and r_ab is the point minus that; kept when r² <
-/// `support2` (m²). The group scan (`group_scan.rs`) lists candidates in that frame, computed by
-/// the same operations, so that a member's r_ab from the list has the bits of its own scan's.
+/// `support2` (m²). The group scan (`group_scan.rs`) lists candidates in that frame, placed by the
+/// same function at each vector level ([`in_cell_frame_avx512`], [`in_cell_frame_avx2`]), so that a
+/// member's r_ab from the list has the bits of its own scan's.
 #[derive(Clone, Copy)]
 struct Row<'a> {
     x: &'a [f32],
@@ -281,10 +282,10 @@ impl Neighbours {
         let y = _mm512_maskz_loadu_ps(live, py.as_ptr().add(b));
         let z = _mm512_maskz_loadu_ps(live, pz.as_ptr().add(b));
         let cb = _mm512_maskz_loadu_epi32(live, cells.as_ptr().add(b) as *const i32);
-        let tx = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_sub_epi32(_mm512_set1_epi32(base as i32), cb)), _mm512_set1_ps(cs));
-        let rx = _mm512_sub_ps(_mm512_set1_ps(o[0]), _mm512_sub_ps(x, tx));
-        let ry = _mm512_sub_ps(_mm512_set1_ps(o[1]), _mm512_add_ps(y, _mm512_set1_ps(ty)));
-        let rz = _mm512_sub_ps(_mm512_set1_ps(o[2]), _mm512_add_ps(z, _mm512_set1_ps(tz)));
+        let q = in_cell_frame_avx512([x, y, z], cb, base, cs, ty, tz);
+        let rx = _mm512_sub_ps(_mm512_set1_ps(o[0]), q[0]);
+        let ry = _mm512_sub_ps(_mm512_set1_ps(o[1]), q[1]);
+        let rz = _mm512_sub_ps(_mm512_set1_ps(o[2]), q[2]);
         let r2 = _mm512_fmadd_ps(rz, rz, _mm512_fmadd_ps(ry, ry, _mm512_mul_ps(rx, rx)));
         let keep = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(live, r2, _mm512_set1_ps(support2));
         let ids = _mm512_add_epi32(_mm512_set1_epi32(b as i32), _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
@@ -407,6 +408,50 @@ struct Avx2Row {
     support2: std::arch::x86_64::__m256,
 }
 
+/// Candidates at `p` (m, relative to the corners of their own cells `cell`) placed in the frame
+/// of the point's cell: (x − (base − cell)·cs, y + ty, z + tz), with `base` the row's cell at
+/// dx = 0 and `ty`, `tz` its offsets (m, see [`Row`]). The point scans and the group scan
+/// (`group_scan.rs`) both place candidates with this one function, so that a member's r_ab from
+/// the group list has the bits of its own scan's.
+///
+/// # Safety
+/// The CPU must have AVX-512 F.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+pub(crate) unsafe fn in_cell_frame_avx512(
+    p: [std::arch::x86_64::__m512; 3],
+    cell: std::arch::x86_64::__m512i,
+    base: u32,
+    cs: f32,
+    ty: f32,
+    tz: f32,
+) -> [std::arch::x86_64::__m512; 3] {
+    use std::arch::x86_64::*;
+    let tx = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_sub_epi32(_mm512_set1_epi32(base as i32), cell)), _mm512_set1_ps(cs));
+    [_mm512_sub_ps(p[0], tx), _mm512_add_ps(p[1], _mm512_set1_ps(ty)), _mm512_add_ps(p[2], _mm512_set1_ps(tz))]
+}
+
+/// [`in_cell_frame_avx512`] on 8 lanes, the row's constants broadcast.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+pub(crate) unsafe fn in_cell_frame_avx2(
+    p: [std::arch::x86_64::__m256; 3],
+    cell: std::arch::x86_64::__m256i,
+    base: std::arch::x86_64::__m256i,
+    cs: std::arch::x86_64::__m256,
+    ty: std::arch::x86_64::__m256,
+    tz: std::arch::x86_64::__m256,
+) -> [std::arch::x86_64::__m256; 3] {
+    use std::arch::x86_64::*;
+    let tx = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_sub_epi32(base, cell)), cs);
+    [_mm256_sub_ps(p[0], tx), _mm256_add_ps(p[1], ty), _mm256_add_ps(p[2], tz)]
+}
+
 /// The positions and cells of the eight candidates `q..q + 8`, with AVX2: plain loads, or, for a
 /// batch that would read past the end of the arrays, masked ones (the lanes from `count` on are
 /// zero). Masked loads cost several times a plain load on some CPUs (AMD Zen 1 among them), so
@@ -458,10 +503,10 @@ impl Avx2Row {
         live: u32,
     ) -> Avx2Half {
         use std::arch::x86_64::*;
-        let tx = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_sub_epi32(self.base, cell)), self.cs);
-        let rx = _mm256_sub_ps(self.point[0], _mm256_sub_ps(x, tx));
-        let ry = _mm256_sub_ps(self.point[1], _mm256_add_ps(y, self.ty));
-        let rz = _mm256_sub_ps(self.point[2], _mm256_add_ps(z, self.tz));
+        let q = in_cell_frame_avx2([x, y, z], cell, self.base, self.cs, self.ty, self.tz);
+        let rx = _mm256_sub_ps(self.point[0], q[0]);
+        let ry = _mm256_sub_ps(self.point[1], q[1]);
+        let rz = _mm256_sub_ps(self.point[2], q[2]);
         let r2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(rx, rx), _mm256_mul_ps(ry, ry)), _mm256_mul_ps(rz, rz));
         let inside = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(r2, self.support2)) as u32;
         Avx2Half { r: [rx, ry, rz], keep: inside & live }
