@@ -90,7 +90,7 @@ enum Study {
         #[command(flatten)]
         case: CaseArgs,
         /// Particle spacings, m, comma-separated (e.g. 0.02,0.01,0.005).
-        #[arg(long, value_delimiter = ',', required = true)]
+        #[arg(long, value_delimiter = ',', required = true, allow_negative_numbers = true)]
         dps: Vec<f64>,
         /// What is compared: a gauge's name, front_x (the surge front) or body:NAME:x (a body's
         /// centre) [default: the measure of the case's first [[reference]], else its first gauge].
@@ -124,10 +124,12 @@ impl CaseArgs {
 #[derive(Args)]
 struct Overrides {
     /// Override the particle spacing dp, m.
-    #[arg(long)]
+    // A negative value is taken as the value (and refused by the case's check, which names it),
+    // not as an unknown flag.
+    #[arg(long, allow_negative_numbers = true)]
     dp: Option<f64>,
     /// Override the simulated time t_end, s.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     t_end: Option<f64>,
     /// Worker threads [default: all cores].
     #[arg(long)]
@@ -420,6 +422,9 @@ fn cmd_report(run_file: &std::path::Path, out: Option<PathBuf>) -> Result<()> {
     if !run_file.is_file() {
         anyhow::bail!("{}: no such run file", run_file.display());
     }
+    if !is_hdf5(run_file)? {
+        anyhow::bail!("{}: not an HDF5 file (a run's .h5 file, written by `debris-sph run`)", run_file.display());
+    }
     let python = plotting_python();
     let mut cmd = Proc::new(&python);
     cmd.arg("-").arg(run_file);
@@ -430,9 +435,29 @@ fn cmd_report(run_file: &std::path::Path, out: Option<PathBuf>) -> Result<()> {
     child.stdin.take().expect("piped").write_all(REPORT_PY.as_bytes())?;
     let status = child.wait()?;
     if !status.success() {
-        anyhow::bail!("the report script failed ({status}) with {}: it needs h5py, numpy and matplotlib", python.display());
+        anyhow::bail!("the report script failed ({status}) with {}: its message is above (it needs h5py, numpy and matplotlib)", python.display());
     }
     Ok(())
+}
+
+/// Whether `path` starts with the HDF5 signature, at byte 0 or after a user block of 512·2ᵏ
+/// bytes (the HDF5 file format specification, "Format Signature").
+fn is_hdf5(path: &std::path::Path) -> Result<bool> {
+    use std::io::{Read, Seek, SeekFrom};
+    const SIGNATURE: [u8; 8] = *b"\x89HDF\r\n\x1a\n";
+    let mut f = std::fs::File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
+    let len = f.metadata()?.len();
+    let mut at = 0u64;
+    while at + 8 <= len {
+        let mut head = [0u8; 8];
+        f.seek(SeekFrom::Start(at))?;
+        f.read_exact(&mut head)?;
+        if head == SIGNATURE {
+            return Ok(true);
+        }
+        at = if at == 0 { 512 } else { 2 * at };
+    }
+    Ok(false)
 }
 
 fn cmd_study_positions(args: &CaseArgs, structure: &str, out: Option<PathBuf>) -> Result<()> {

@@ -126,6 +126,47 @@ def test_bad_set_names_the_key(tmp_path):
         assert "panicked" not in proc.stderr
 
 
+def test_a_negative_dp_or_t_end_is_refused_by_name(tmp_path):
+    """`--dp -0.01` is a value the case refuses, not an unknown flag `-0`."""
+    for args, words in [(["--dp", "-0.01"], ["--dp", "`dp`", "positive"]),
+                        (["--t-end", "-1"], ["--t-end", "`time.t_end`", "positive"])]:
+        for command in (["info", str(CASE)], ["run", str(CASE), "--out", str(tmp_path)]):
+            proc = subprocess.run([str(BIN), *command, *args], capture_output=True, text=True, timeout=60)
+            assert proc.returncode == 1, (args, proc.stderr)
+            assert all(w in proc.stderr for w in words), (args, proc.stderr)
+            assert "unexpected argument" not in proc.stderr and "panicked" not in proc.stderr
+
+
+def test_report_writes_its_markdown_and_plots(run, tmp_path):
+    """`debris-sph report RUN.h5`: report.md with the run's line and the gauges' tables, and a
+    plot per kind of gauge, drawn by this interpreter (which has h5py, numpy, matplotlib)."""
+    import sys
+    out, _ = run
+    rep = tmp_path / "report"
+    env = dict(os.environ, DEBRIS_SPH_PYTHON=sys.executable)
+    proc = subprocess.run([str(BIN), "report", str(out / "tiny-2d.h5"), "--out", str(rep)],
+                          capture_output=True, text=True, timeout=300, env=env)
+    assert proc.returncode == 0, proc.stderr
+    text = (rep / "report.md").read_text()
+    with h5py.File(out / "tiny-2d.h5", "r") as f:
+        steps = int(f["run"].attrs["steps"])
+    assert text.startswith("# Report: tiny-2d") and f"{steps} steps" in text, text
+    assert "## Water depth" in text and "| h_back |" in text, text
+    for png in ["depth.png", "fluid_forces.png"]:
+        assert (rep / png).stat().st_size > 10_000, png
+        assert (rep / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", png
+
+
+def test_report_of_a_file_that_is_not_a_run_says_so(tmp_path):
+    text = tmp_path / "notes.h5"
+    text.write_text("not a run\n")
+    proc = subprocess.run([str(BIN), "report", str(text)], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 1
+    assert "not an HDF5 file" in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
+    proc = subprocess.run([str(BIN), "report", str(tmp_path / "missing.h5")], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 1 and "no such run file" in proc.stderr, proc.stderr
+
+
 def test_info_into_a_closed_pipe_ends_quietly():
     """`debris-sph info CASE | head -1`: the reader is gone before the output is written. The
     process ends as other tools do (SIGPIPE), not with a panic."""
