@@ -40,8 +40,15 @@ def load(path):
 
 
 def rms(T, y, ref, t_max):
-    m = (ref[:, 0] <= t_max) & (ref[:, 0] >= T[0]) & (ref[:, 0] <= T[-1])
+    """RMS difference from the reference over T <= t_max; NaN when the run ends before t_max."""
+    if T[-1] < t_max:
+        return float("nan")
+    m = (ref[:, 0] <= t_max) & (ref[:, 0] >= T[0])
     return float(np.sqrt(np.mean((np.interp(ref[m, 0], T, y) - ref[m, 1]) ** 2)))
+
+
+def cell(v):
+    return f"{v:.3f}" if np.isfinite(v) else "–"
 
 
 def main():
@@ -65,7 +72,10 @@ def main():
     print("|---|---|---|---|---|---|")
     for r in runs:
         e = [rms(r["T"], r[k], ref, tm) for k, ref in (("dz", fd), ("V", fv), ("V", mv)) for tm in (2.0, 4.0)]
-        print(f"| {r['dp']} | {r['steps']} | {r['wall']:.0f} | {e[0]:.3f} / {e[1]:.3f} | {e[2]:.3f} / {e[3]:.3f} | {e[4]:.3f} / {e[5]:.3f} |")
+        print(f"| {r['dp']} | {r['steps']} | {r['wall']:.0f} | {cell(e[0])} / {cell(e[1])} | {cell(e[2])} / {cell(e[3])} | {cell(e[4])} / {cell(e[5])} |")
+    for r in runs:
+        if r["T"][-1] < 4.0:
+            print(f"(dp = {r['dp']}: the run ends at T = {r['T'][-1]:.2f}; – where a window needs a longer run)")
     if not a.png:
         return
     import matplotlib

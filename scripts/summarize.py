@@ -46,6 +46,9 @@ def main():
                 if ok.any():
                     i = np.nanargmax(v)
                     print(f"gauge      {name:<18} {label:<10} max {v[i]:.4g} {unit} at t = {t[i]:.4f} s, final {v[ok][-1]:.4g} {unit}")
+                else:
+                    # A probe no fluid reached records NaN at every sample (docs/output-format.md).
+                    print(f"gauge      {name:<18} {label:<10} no value: no fluid in reach at any of its {len(v)} samples")
                 series.append((name, label, unit, v))
     if not series:
         return 0

@@ -167,6 +167,50 @@ def test_report_of_a_file_that_is_not_a_run_says_so(tmp_path):
     assert proc.returncode == 1 and "no such run file" in proc.stderr, proc.stderr
 
 
+def test_the_main_job_s_summary_reads_the_run(run, tmp_path):
+    """scripts/summarize.py, which the README's main job (scripts/run-dambreak.sh) ends with: the
+    run's statistics and every gauge's extreme, and the gauges' plot."""
+    import sys
+    out, _ = run
+    png = tmp_path / "gauges.png"
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "summarize.py"), str(out / "tiny-2d.h5"), "--png", str(png)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    with h5py.File(out / "tiny-2d.h5", "r") as f:
+        steps = int(f["run"].attrs["steps"])
+        gauges = [name for kind in ("depth", "point", "force") for name in f["gauges"].get(kind, {})]
+    assert f"in {steps} steps" in proc.stdout and "removed    0 fluid particles" in proc.stdout, proc.stdout
+    lines = {l.split()[1]: l for l in proc.stdout.splitlines() if l.startswith("gauge ")}
+    assert sorted(lines) == sorted(gauges) == ["F_tank", "h_back", "p_wall"], proc.stdout
+    assert " max " in lines["h_back"] and " max " in lines["F_tank"], proc.stdout
+    # The probe at the far wall is dry for the whole 0.1 s: said, not left out.
+    assert "no fluid in reach" in lines["p_wall"], proc.stdout
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+
+
+def test_the_position_study_moves_the_structure_and_tables_each_impact(tmp_path):
+    """`debris-sph study positions`: the structure at d_i/4, d_i/2 and d_i from the body (here a
+    0.1 m box at x = 1.0 m pushed by a bore into a block whose face is at x = 1.5 m, so
+    d_i = 0.45 m), one run each, and a table of the three impacts."""
+    case = ROOT / "cases" / "impact-2d.toml"
+    out = tmp_path / "positions"
+    proc = subprocess.run([str(BIN), "study", "positions", str(case), "--structure", "block", "--dp", "0.02",
+                           "--t-end", "0.75", "--threads", "2", "--out", str(out)], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    rows = [l.split("|")[1:-1] for l in (out / "positions.md").read_text().splitlines()[2:]]
+    assert [r[0].strip() for r in rows] == ["d_i/4", "d_i/2", "d_i"], rows
+    fronts = [float(r[1]) for r in rows]
+    assert fronts == pytest.approx([1.5 - 0.75 * 0.45, 1.5 - 0.5 * 0.45, 1.5], abs=1e-4), fronts
+    times = [float(r[3]) for r in rows]
+    assert all(0.0 < t < 0.75 for t in times) and times == sorted(times), times  # the nearer, the sooner
+    assert all(float(r[6]) > 0.0 and r[5].strip() == "face" for r in rows), rows
+    for label in ["d_i_4", "d_i_2", "d_i"]:
+        assert (out / label / "impact-2d.h5").is_file(), label
+    proc = subprocess.run([str(BIN), "study", "positions", str(case), "--structure", "pier", "--out", str(out)],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 1 and "no obstacle named 'pier'" in proc.stderr, proc.stderr
+
+
 def test_info_into_a_closed_pipe_ends_quietly():
     """`debris-sph info CASE | head -1`: the reader is gone before the output is written. The
     process ends as other tools do (SIGPIPE), not with a panic."""
