@@ -160,3 +160,28 @@ def test_compare_lobovsky_reports_the_run_against_the_band(tmp_path):
     assert "ensemble" not in re.sub(r"wrote .*", "", subprocess.run(
         [sys.executable, str(ROOT / "scripts/compare-lobovsky.py"), f"{run}=one"], capture_output=True, text=True, check=True).stdout), \
         "one run is no ensemble"
+
+
+def test_the_ensemble_script_runs_realisations_and_extends_them(tmp_path):
+    """scripts/lobovsky-ensemble.sh: run k is the case with the CFL number 0.2·(1 + k·10⁻³); a
+    larger N keeps the runs that finished and adds the others; the ensemble's figures come from
+    every run's file."""
+    env = dict(os.environ, DEBRIS_SPH_BIN=BIN, PYTHON=sys.executable)
+    out = tmp_path / "ens"
+    script = [str(ROOT / "scripts/lobovsky-ensemble.sh"), "0.015"]
+    first = subprocess.run(["bash", *script, "2", str(out), "2"], capture_output=True, text=True, env=env, timeout=600)
+    assert first.returncode == 0, first.stderr
+    for k, cfl in [(0, "0.200000"), (1, "0.200200")]:
+        assert f"\ncfl = {cfl}" in (out / f"lobovsky-2d-k{k}.toml").read_text()
+    assert "ensemble at dp = H/20, 2 runs" in first.stdout, first.stdout
+    peaks = {}
+    for k in range(2):
+        with h5py.File(out / f"k{k}" / f"lobovsky-2d-k{k}.h5", "r") as f:
+            peaks[k] = float(np.nanmax(f["gauges/point/sensor2/pressure"][:])) / (1000 * 9.81 * 0.3)
+        assert re.search(rf"^k{k}: arrival .*, peak {peaks[k]:.3f} at", first.stdout, re.M), (k, peaks[k], first.stdout)
+    assert peaks[0] != peaks[1]  # a perturbation of 0.1 % in the time steps is a different realisation
+    more = subprocess.run(["bash", *script, "3", str(out), "2"], capture_output=True, text=True, env=env, timeout=600)
+    assert more.returncode == 0, more.stderr
+    assert "run k0: finished before, kept" in more.stdout and "run k1: finished before, kept" in more.stdout, more.stdout
+    assert "run k2: finished before" not in more.stdout and (out / "k2" / "lobovsky-2d-k2.h5").is_file()
+    assert "ensemble at dp = H/20, 3 runs" in more.stdout, more.stdout
