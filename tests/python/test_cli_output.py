@@ -211,6 +211,28 @@ def test_the_position_study_moves_the_structure_and_tables_each_impact(tmp_path)
     assert proc.returncode == 1 and "no obstacle named 'pier'" in proc.stderr, proc.stderr
 
 
+def test_the_convergence_study_from_the_command_line_writes_its_table_csv_and_plot(tmp_path):
+    """`debris-sph study convergence`: a run per dp and variant, the table (markdown and CSV) with
+    each run's cost and error against the finest run of its variant, and the Pareto plot."""
+    import csv
+    import sys
+    out = tmp_path / "conv"
+    env = dict(os.environ, DEBRIS_SPH_PYTHON=sys.executable)
+    proc = subprocess.run([str(BIN), "study", "convergence", str(CASE), "--dps", "0.02,0.01", "--t-end", "0.05",
+                           "--variant", "a5: formulation.alpha=0.05", "--threads", "2", "--out", str(out)],
+                          capture_output=True, text=True, timeout=600, env=env)
+    assert proc.returncode == 0, proc.stderr
+    with open(out / "convergence.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [(r["variant"], float(r["dp_m"])) for r in rows] == [("case", 0.02), ("case", 0.01), ("a5", 0.02), ("a5", 0.01)], rows
+    assert all(int(r["steps"]) > 0 and int(r["particle_steps"]) > 0 and not r["failure"] for r in rows), rows
+    # Each variant's finest run is its own reference; the coarser one differs from it.
+    assert [float(r["error"]) for r in rows][1::2] == [0.0, 0.0] and all(float(r["error"]) > 0 for r in rows[0::2]), rows
+    md = (out / "convergence.md").read_text()
+    assert "| a5 | formulation.alpha = 0.05 |" in md and "observed order" in md, md
+    assert (out / "pareto.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
 def test_info_into_a_closed_pipe_ends_quietly():
     """`debris-sph info CASE | head -1`: the reader is gone before the output is written. The
     process ends as other tools do (SIGPIPE), not with a panic."""
