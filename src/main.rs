@@ -422,8 +422,10 @@ fn cmd_report(run_file: &std::path::Path, out: Option<PathBuf>) -> Result<()> {
     if !run_file.is_file() {
         anyhow::bail!("{}: no such run file", run_file.display());
     }
-    if !is_hdf5(run_file)? {
-        anyhow::bail!("{}: not an HDF5 file (a run's .h5 file, written by `debris-sph run`)", run_file.display());
+    // Opened by the HDF5 library first, so that a file it cannot read is named here rather than
+    // in the script's traceback.
+    if let Err(e) = hdf5::File::open(run_file) {
+        anyhow::bail!("{}: not an HDF5 file that can be read (a run's .h5 file, written by `debris-sph run`): {e}", run_file.display());
     }
     let python = plotting_python();
     let mut cmd = Proc::new(&python);
@@ -438,26 +440,6 @@ fn cmd_report(run_file: &std::path::Path, out: Option<PathBuf>) -> Result<()> {
         anyhow::bail!("the report script failed ({status}) with {}: its message is above (it needs h5py, numpy and matplotlib)", python.display());
     }
     Ok(())
-}
-
-/// Whether `path` starts with the HDF5 signature, at byte 0 or after a user block of 512·2ᵏ
-/// bytes (the HDF5 file format specification, "Format Signature").
-fn is_hdf5(path: &std::path::Path) -> Result<bool> {
-    use std::io::{Read, Seek, SeekFrom};
-    const SIGNATURE: [u8; 8] = *b"\x89HDF\r\n\x1a\n";
-    let mut f = std::fs::File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
-    let len = f.metadata()?.len();
-    let mut at = 0u64;
-    while at + 8 <= len {
-        let mut head = [0u8; 8];
-        f.seek(SeekFrom::Start(at))?;
-        f.read_exact(&mut head)?;
-        if head == SIGNATURE {
-            return Ok(true);
-        }
-        at = if at == 0 { 512 } else { 2 * at };
-    }
-    Ok(false)
 }
 
 fn cmd_study_positions(args: &CaseArgs, structure: &str, out: Option<PathBuf>) -> Result<()> {

@@ -1,6 +1,8 @@
 """The command line on a tiny case writes an HDF5 file that h5py reads, with its XDMF sidecar."""
+import csv
 import os
 import subprocess
+import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -140,7 +142,6 @@ def test_a_negative_dp_or_t_end_is_refused_by_name(tmp_path):
 def test_report_writes_its_markdown_and_plots(run, tmp_path):
     """`debris-sph report RUN.h5`: report.md with the run's line and the gauges' tables, and a
     plot per kind of gauge, drawn by this interpreter (which has h5py, numpy, matplotlib)."""
-    import sys
     out, _ = run
     rep = tmp_path / "report"
     env = dict(os.environ, DEBRIS_SPH_PYTHON=sys.executable)
@@ -170,7 +171,6 @@ def test_report_of_a_file_that_is_not_a_run_says_so(tmp_path):
 def test_the_main_job_s_summary_reads_the_run(run, tmp_path):
     """scripts/summarize.py, which the README's main job (scripts/run-dambreak.sh) ends with: the
     run's statistics and every gauge's extreme, and the gauges' plot."""
-    import sys
     out, _ = run
     png = tmp_path / "gauges.png"
     proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "summarize.py"), str(out / "tiny-2d.h5"), "--png", str(png)],
@@ -214,8 +214,6 @@ def test_the_position_study_moves_the_structure_and_tables_each_impact(tmp_path)
 def test_the_convergence_study_from_the_command_line_writes_its_table_csv_and_plot(tmp_path):
     """`debris-sph study convergence`: a run per dp and variant, the table (markdown and CSV) with
     each run's cost and error against the finest run of its variant, and the Pareto plot."""
-    import csv
-    import sys
     out = tmp_path / "conv"
     env = dict(os.environ, DEBRIS_SPH_PYTHON=sys.executable)
     proc = subprocess.run([str(BIN), "study", "convergence", str(CASE), "--dps", "0.02,0.01", "--t-end", "0.05",
